@@ -372,6 +372,9 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    from ._memory import retain_freed_memory
+
+    retain_freed_memory()
     try:
         args.func(args)
     except KeyboardInterrupt:
