@@ -24,7 +24,8 @@ import numpy as np
 from . import units as _units
 from ._threads import with_single_blas_thread
 from .accuracy import ConfidenceIntervals, confidence_intervals
-from .avar import AllanResult, allan_variance, segmented_avar
+from .accuracy._covariance import prefetch_kernel
+from .avar import AllanResult, allan_variance, cluster_sizes, segmented_avar
 from .checks import check_log
 from .deviations import DeviationResult, hadamard_variance, modified_allan_variance
 from .export import nominal_rate, to_kalibr_yaml
@@ -373,6 +374,8 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
             findings.append(Finding("note", None, f"no {deviation} plot: only the Allan variance is combined over "
                                                   "gap-free segments (--on-gap segments)"))
             deviation = "oadev"
+    if method == "wls" and len(segments) <= 1 and grid in ("log", "octave", "decade") and n_rows >= 5:
+        prefetch_kernel(cluster_sizes(n_rows, grid, per_decade=per_decade), n_rows, fs)  # built during the checks
     if lazy:  # the spike search's running median and the spectral-line search need a column in memory
         checked, spikes = [("note", None, "a zarr store is analysed in blocks: no spike or gravity check, and the "
                                           "tau window is chosen without the spectral-line search (which needs "

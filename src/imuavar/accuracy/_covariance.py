@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import functools
 import math
+import threading
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -190,13 +191,14 @@ class _CovarianceKernel:
         kernel = cls(m=m, n_terms=n_terms, fs=fs, pair_i=pair_i, pair_j=pair_j, h=h_all, w=w_all, mi=mi_all,
                      mj=mj_all, unit=unit, starts=starts, counts=counts, cross=np.zeros((counts.size, 4, 4)),
                      linear=np.zeros((counts.size, 4)))
-        weighted = unit * w_all[:, None]
-        kernel.linear[:] = kernel._pair_sums(weighted)
-        for a in range(4):
-            for b in range(a, 4):
-                v = kernel._pair_sums(weighted[:, a] * unit[:, b])
-                kernel.cross[:, a, b] = v
-                kernel.cross[:, b, a] = v
+        kernel.linear[:] = kernel._pair_sums(unit * w_all[:, None])
+        # sum w C_a C_b = R^T R per pair with R = sqrt(w) C (the weights are >= 0): one small product per pair
+        # instead of ten passes over every node
+        root = unit * np.sqrt(w_all)[:, None]
+        for k, (start, count) in enumerate(zip(starts.tolist(), counts.tolist(), strict=True)):
+            if count:
+                block = root[start:start + count]
+                kernel.cross[k] = block.T @ block
         return kernel
 
     def _pair_sums(self, values: np.ndarray) -> np.ndarray:
@@ -255,11 +257,42 @@ class WindowKernel:
 
 
 @functools.lru_cache(maxsize=8)
-def _kernel(m: tuple[int, ...], n_terms: tuple[int, ...], n_samples: int, fs: float, overlapping: bool,
-            long_range: bool) -> _CovarianceKernel:
-    """Cached `_CovarianceKernel` (it depends only on the grid, so every axis and seed can share it)."""
+def _cached_kernel(m: tuple[int, ...], n_terms: tuple[int, ...], n_samples: int, fs: float, overlapping: bool,
+                   long_range: bool) -> _CovarianceKernel:
     return _CovarianceKernel.build(np.array(m, dtype=np.int64), np.array(n_terms, dtype=np.int64), n_samples,
                                    fs, overlapping, long_range)
+
+
+_KERNEL_LOCK = threading.Lock()
+
+
+def _kernel(m: tuple[int, ...], n_terms: tuple[int, ...], n_samples: int, fs: float, overlapping: bool,
+            long_range: bool) -> _CovarianceKernel:
+    """Cached `_CovarianceKernel` (it depends only on the grid, so every axis and seed can share it); a
+    caller asking while another thread builds it (`prefetch_kernel`) waits for that build."""
+    with _KERNEL_LOCK:
+        return _cached_kernel(m, n_terms, n_samples, fs, overlapping, long_range)
+
+
+def prefetch_kernel(m: np.ndarray, n_samples: int, fs: float, overlapping: bool = True) -> threading.Thread:
+    """Start building the kernel of cluster sizes ``m`` (a record of ``n_samples`` at ``fs`` Hz) on a thread.
+
+    The kernel (1-2 s for a 60-point grid) depends only on the grid, which is known before any axis is read:
+    `imuavar.characterize` starts it first, so it is built while the first axis' AVAR is computed.
+    """
+    sizes = np.asarray(m, dtype=np.int64)
+    n_terms = (n_samples - 2 * sizes + 1) if overlapping else (n_samples // sizes - 1)
+    args = (tuple(sizes.tolist()), tuple(n_terms.tolist()), int(n_samples), float(fs), bool(overlapping), True)
+
+    def build() -> None:
+        try:
+            _kernel(*args)
+        except Exception:  # noqa: BLE001  (the fit asks for the same kernel and reports what is wrong)
+            pass
+
+    thread = threading.Thread(target=build, name="imuavar-covariance-kernel", daemon=True)
+    thread.start()
+    return thread
 
 
 def avar_covariance(m: np.ndarray, n_samples: int, fs: float, *, overlapping: bool = True, Q: float = 0.0,
