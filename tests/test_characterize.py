@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -139,3 +140,30 @@ def test_accelerometers_in_g_read_as_m_s2_are_a_warning(sim):
     assert any("0.103 g, not 1 g" in w and "--units accel=g" in w for w in warnings)
     assert not [f for f in characterize(sim.data, sim.fs, columns=sim.columns, method="slopes").warnings
                 if "1 g" in f.message]
+
+
+def test_axes_side_by_side_give_what_one_at_a_time_gives(sim, monkeypatch):
+    """Threads over the axes (`imuavar._threads.thread_map`) change neither a value nor the findings' order."""
+    import imuavar.characterization as characterization
+
+    data = sim.data.copy()
+    data[:, 4] = 0.0  # a dead gy: its finding must stay in its column's place
+    data[77, 1] += 40.0  # a spike in ay
+    runs = {}
+    for workers in (1, 3):
+        monkeypatch.setattr(characterization, "axis_workers", lambda n_rows, n_axes, w=workers: w)
+        runs[workers] = characterize(data, sim.fs, columns=sim.columns).summary()
+    assert json.dumps(runs[3], sort_keys=True) == json.dumps(runs[1], sort_keys=True)  # NaN as text: equal
+    assert "gy" in runs[1]["skipped_axes"] and "ay" in runs[1]["spikes"]
+
+
+def test_axis_workers_keep_long_logs_on_one_thread(monkeypatch):
+    from imuavar._threads import axis_workers
+
+    monkeypatch.delenv("OMP_NUM_THREADS", raising=False)
+    monkeypatch.setattr("os.sched_getaffinity", lambda pid: set(range(8)), raising=False)
+    assert axis_workers(3_240_000, 6) == 2  # 16 columns of 26 MB: one more axis fits in 512 MiB
+    assert axis_workers(100_000, 6) == 6 and axis_workers(100_000, 2) == 2
+    assert axis_workers(20_000_000, 6) == 1  # 160 MB per column: one axis at a time
+    monkeypatch.setenv("OMP_NUM_THREADS", "1")  # a dask worker of a fleet
+    assert axis_workers(100_000, 6) == 1

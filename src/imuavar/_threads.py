@@ -4,11 +4,13 @@ A threaded OpenBLAS call on a ~30 x 30 ``eigh`` or a 30,000-element ``dot`` cost
 for threads than it saves, and far more when the cores are busy (measured: six wls fits 26 s with two
 threads under load, 5.4 s with one). `single_blas_thread` limits every BLAS library loaded in the process
 (numpy's and scipy's OpenBLAS) for the duration of a call, and restores the caller's setting afterwards.
+`thread_map` runs independent pieces of such work (the axes of a log) side by side instead.
 """
 
 from __future__ import annotations
 
 import functools
+import os
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Any, TypeVar
@@ -53,3 +55,46 @@ def with_single_blas_thread(func: F) -> F:
             return func(*args, **kwargs)
 
     return wrapper  # type: ignore[return-value]
+
+
+def thread_map(func: Callable[[Any], Any], items, workers: int) -> list:
+    """``[func(x) for x in items]``, on ``workers`` threads when more than one (the order is kept).
+
+    For work that spends its time in numpy and scipy calls on large arrays, which release the GIL.
+
+    Examples
+    --------
+    >>> thread_map(abs, [-1, 2, -3], workers=2)
+    [1, 2, 3]
+    """
+    items = list(items)
+    if workers <= 1 or len(items) <= 1:
+        return [func(x) for x in items]
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(max_workers=min(workers, len(items)), thread_name_prefix="imuavar-axis") as pool:
+        return list(pool.map(func, items))
+
+
+#: Extra working memory (bytes) allowed for analysing axes side by side: a column's analysis holds about 16
+#: column-sized temporaries, so a 20-million-row log (160 MB per column) is analysed one axis at a time and
+#: its peak stays within 3x the data.
+_PARALLEL_MEMORY = 512 * 2**20
+
+
+def axis_workers(n_rows: int, n_axes: int) -> int:
+    """Threads for analysing ``n_axes`` columns of ``n_rows`` samples: one per core (at most one per axis)
+    while the extra memory stays within `_PARALLEL_MEMORY`. ``OMP_NUM_THREADS``, when set, caps it: a dask
+    worker (one process of `imuavar.fleet`) has it at 1, so a fleet's processes do not each start threads.
+
+    Examples
+    --------
+    >>> axis_workers(20_000_000, 6)
+    1
+    """
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    cap = os.environ.get("OMP_NUM_THREADS", "").strip()
+    if cap.isdigit() and int(cap) > 0:
+        cores = min(cores, int(cap))
+    by_memory = 1 + _PARALLEL_MEMORY // (16 * 8 * max(n_rows, 1))
+    return int(max(1, min(cores, n_axes, by_memory)))

@@ -22,7 +22,8 @@ from typing import Any, Literal
 import numpy as np
 
 from . import units as _units
-from ._threads import with_single_blas_thread
+from ._columns import as_columns, rate, units_of
+from ._threads import axis_workers, thread_map, with_single_blas_thread
 from .accuracy import ConfidenceIntervals, confidence_intervals
 from .accuracy._covariance import prefetch_kernel
 from .avar import AllanResult, allan_variance, cluster_sizes, segmented_avar
@@ -358,10 +359,10 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
     if deviation not in DEVIATIONS:
         raise ValueError(f"--deviation must be one of {', '.join(DEVIATIONS)}, got {deviation!r}")
     dev_grid = "log" if (deviation == "mdev" and isinstance(grid, str) and grid == "all") else grid
-    frame_attrs, values, cols, n_rows = _as_columns(data, columns)
+    frame_attrs, values, cols, n_rows = as_columns(data, columns)
     lazy = hasattr(values[0], "__dask_graph__")  # a zarr store (imuavar.data.open_zarr): every step reads it in blocks
-    fs = _rate(fs, frame_attrs)
-    unit_of = _units_of(cols, units if units is not None else frame_attrs.get("units"))
+    fs = rate(fs, frame_attrs)
+    unit_of = units_of(cols, units if units is not None else frame_attrs.get("units"))
     if rostopic is None:
         rostopic = frame_attrs.get("topic")
     source = source if source is not None else str(frame_attrs.get("source", "data"))
@@ -383,13 +384,16 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
         if exclude_spikes:
             raise ValueError("--exclude-spikes needs the samples in memory; it does not apply to a zarr store")
     else:
-        values, checked, spikes = check_log(values, cols, unit_of, exclude_spikes=exclude_spikes)
+        values, checked, spikes = check_log(values, cols, unit_of, exclude_spikes=exclude_spikes,
+                                            workers=axis_workers(n_rows, len(cols)))
     findings += [Finding(level, axis, message) for level, axis, message in checked]
     results, bands, fits, skipped = {}, {}, {}, {}
     devs, dev_bands = {}, {}
     bar = _progress(len(cols), progress)
-    for j, col in enumerate(cols):
-        y = values[j]
+
+    def analyse(j: int):
+        """One axis: its AVAR, fit, band and deviation, or the ValueError that leaves it out."""
+        col, y = cols[j], values[j]
         try:
             first = float(y[0])
             if bool(np.all(y == first)):  # for a lazy (dask) column this is one pass over it
@@ -401,22 +405,31 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
                 res = allan_variance(y, fs, grid, per_decade=per_decade, progress=progress and lazy)
             fit = fit_noise(res, method=method, unit=unit_of[col], y=None if lazy else y,
                             tau_range=_fit_tau_range(res, tau_min, tau_max))
-            band = confidence_intervals(res, y=y)
+            dev = None
             if deviation != "oadev":
                 estimator = hadamard_variance if deviation == "ohdev" else modified_allan_variance
-                devs[col] = estimator(y, fs, dev_grid, per_decade=per_decade)
-                dev_bands[col] = confidence_intervals(devs[col], y=y)
+                dev = estimator(y, fs, dev_grid, per_decade=per_decade)
+                dev = (dev, confidence_intervals(dev, y=y))
+            readoff = fit_noise(res, "slopes", unit=unit_of[col]) if method == "wls" else None
+            return res, fit, confidence_intervals(res, y=y), dev, readoff
         except ValueError as exc:
-            skipped[col] = str(exc)
-            findings.append(Finding("warning", col, f"not analysed, left out of the tables, plots and imu.yaml: "
-                                                    f"{exc}"))
-            continue
+            return exc
         finally:
             bar.update(1)
-        results[col], fits[col], bands[col] = res, fit, band
-        findings += _fit_findings(col, fit)
-        if method == "wls":
-            findings += _readoff_check(col, fit, fit_noise(res, "slopes", unit=unit_of[col]))
+
+    for col, outcome in zip(cols, thread_map(analyse, range(len(cols)), 1 if lazy else axis_workers(n_rows, len(cols))),
+                            strict=True):
+        if isinstance(outcome, ValueError):
+            skipped[col] = str(outcome)
+            findings.append(Finding("warning", col, f"not analysed, left out of the tables, plots and imu.yaml: "
+                                                    f"{outcome}"))
+            continue
+        results[col], fits[col], bands[col], dev, readoff = outcome
+        if dev is not None:
+            devs[col], dev_bands[col] = dev
+        findings += _fit_findings(col, fits[col])
+        if readoff is not None:
+            findings += _readoff_check(col, fits[col], readoff)
     bar.close()
     if dev_grid != grid and devs:
         findings.append(Finding("note", None, "mdev is plotted on the log grid: the modified variance costs O(n) "
@@ -526,71 +539,6 @@ def _axis_summary(fit: NoiseFit) -> dict:
     if fit.window is not None:
         out["window"] = fit.window.as_dict()
         out["misfit"] = fit.window.misfit
-    return out
-
-
-def _as_columns(data, columns: Sequence[str] | None
-                ) -> tuple[Mapping[str, Any], list[np.ndarray], list[str], int]:
-    """(attrs, float64 samples of each column, column names, number of samples) of a DataFrame or an array.
-
-    Column by column, so a DataFrame's float64 columns are used in place: `DataFrame.to_numpy` would copy a
-    frame of one block per column (as the readers make) into a new (n, k) array, the size of the data again.
-    """
-    try:
-        import pandas as pd
-    except ImportError:  # pragma: no cover - pandas is a dependency
-        pd = None
-    if pd is not None and isinstance(data, pd.DataFrame):
-        if columns is not None:
-            data = data[list(columns)]
-        cols = [str(c) for c in data.columns]
-        return dict(data.attrs), [data.iloc[:, j].to_numpy(dtype=np.float64) for j in range(len(cols))], cols, \
-            len(data)
-    from .data import LazyFrame
-
-    if isinstance(data, LazyFrame):
-        cols = list(columns) if columns is not None else list(data.columns)
-        missing = [c for c in cols if c not in data.columns]
-        if missing:
-            raise ValueError(f"{data.path}: no column {', '.join(missing)}; the store has {', '.join(data.columns)}")
-        return dict(data.attrs), [data.data[:, data.columns.index(c)] for c in cols], cols, int(data.data.shape[0])
-    if isinstance(data, str | bytes | os.PathLike):
-        raise TypeError(f"data must be samples (a DataFrame or an array), got the path {data!r}; read it with "
-                        "imuavar.data.read_csv or imuavar.data.load first")
-    values = np.asarray(data)
-    if values.ndim != 2 or not np.issubdtype(values.dtype, np.number):
-        raise ValueError(f"data must be a DataFrame or a numeric (n_samples, n_axes) array, got shape "
-                         f"{values.shape} of {values.dtype}")
-    if columns is None:
-        raise ValueError("an array needs columns=, e.g. ('ax', 'ay', 'az', 'gx', 'gy', 'gz')")
-    cols = [str(c) for c in columns]
-    if len(cols) != values.shape[1]:
-        raise ValueError(f"columns has {len(cols)} names but data has {values.shape[1]} columns")
-    values = values.astype(np.float64, copy=False)
-    return {}, [values[:, j] for j in range(values.shape[1])], cols, values.shape[0]
-
-
-def _rate(fs: float | None, attrs: Mapping[str, Any]) -> float:
-    from ._validation import check_fs
-
-    if fs is None:
-        if "fs" not in attrs:
-            raise ValueError("the sampling frequency is unknown: give it with --fs")
-        fs = attrs["fs"]
-    return check_fs(fs)
-
-
-def _units_of(cols: Sequence[str], units: Mapping[str, str] | None) -> dict[str, str]:
-    from .data import UNITS
-
-    out = {}
-    for col in cols:
-        unit = (units or {}).get(col, UNITS.get(col))
-        if unit is None:
-            raise ValueError(f"column {col!r} has no unit: name the columns ax ay az (m/s^2) and gx gy gz (deg/s) "
-                             "(--columns) or give their units")
-        _units.sensor_kind(unit)
-        out[col] = unit
     return out
 
 

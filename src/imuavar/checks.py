@@ -122,7 +122,8 @@ def gravity_check(ax: np.ndarray, ay: np.ndarray, az: np.ndarray, *, tolerance: 
 
 
 def check_log(values: Sequence[np.ndarray], columns: Sequence[str], units: Mapping[str, str], *,
-              exclude_spikes: bool = False) -> tuple[list[np.ndarray], list[tuple[str, str | None, str]], dict]:
+              exclude_spikes: bool = False, workers: int = 1
+              ) -> tuple[list[np.ndarray], list[tuple[str, str | None, str]], dict]:
     """The checks `imuavar.characterize` runs on a log before its Allan variances.
 
     Spikes on every axis (`find_spikes`): reported with their sample indices as a warning, and with
@@ -139,6 +140,8 @@ def check_log(values: Sequence[np.ndarray], columns: Sequence[str], units: Mappi
         Rate unit of each column (`imuavar.units.RATE_UNITS`).
     exclude_spikes : bool
         Replace the spike samples.
+    workers : int
+        Threads searching the columns for spikes side by side (`imuavar._threads.thread_map`).
 
     Returns
     -------
@@ -156,11 +159,11 @@ def check_log(values: Sequence[np.ndarray], columns: Sequence[str], units: Mappi
     >>> spikes["gx"]["index"], findings[0][0]
     ([1234], 'note')
     """
+    from ._threads import thread_map
     from .units import rate_factor, sensor_kind
 
     out, findings, spikes = list(values), [], {}
-    for j, col in enumerate(columns):
-        found = find_spikes(values[j])
+    for j, (col, found) in enumerate(zip(columns, thread_map(find_spikes, values, workers), strict=True)):
         if not found.index.size:
             continue
         spikes[col] = {"count": int(found.index.size), "index": found.index[:100].tolist(),

@@ -183,8 +183,11 @@ def spectral_features(y: np.ndarray, fs: float, *, false_alarm: float = 1e-3, mi
     width = hi - lo
     smooth = (csum[hi] - csum[lo]) / width
     n_windows = float(np.sum(1.0 / (2 * half[_MIN_BINS:] + 1)))
-    widths, where = np.unique(width, return_inverse=True)  # a few hundred distinct window lengths
-    threshold = scipy.stats.gamma.isf(false_alarm / n_windows, widths, scale=1.0 / widths)[where]
+    # a few hundred distinct window lengths (small whole numbers: counted, not sorted)
+    widths = np.flatnonzero(np.bincount(width))
+    slot = np.zeros(int(widths[-1]) + 1, dtype=np.int64)
+    slot[widths] = np.arange(widths.size)
+    threshold = scipy.stats.gamma.isf(false_alarm / n_windows, widths, scale=1.0 / widths)[slot[width]]
     hot = (smooth > threshold) & (k >= _MIN_BINS)
     if not hot.any():
         return empty

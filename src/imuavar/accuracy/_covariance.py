@@ -211,14 +211,15 @@ class _CovarianceKernel:
 
     def _gm_sums(self, t_c: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Lag sums with a unit-variance Gauss-Markov term: sum w C_gm**2, sum w C_gm C_a, sum w C_gm."""
-        if t_c not in self._gm_cache:
-            if len(self._gm_cache) > 64:
-                self._gm_cache.clear()
+        sums = self._gm_cache.get(t_c)
+        if sums is None:  # formed here and returned, not read back: another thread may clear the cache
             g = _second_difference_cov(self.h, self.mi, self.mj, self.fs, "GM", t_c)
             wg = self.w * g
-            self._gm_cache[t_c] = (self._pair_sums(wg * g), self._pair_sums(wg[:, None] * self.unit),
-                                   self._pair_sums(wg))
-        return self._gm_cache[t_c]
+            sums = (self._pair_sums(wg * g), self._pair_sums(wg[:, None] * self.unit), self._pair_sums(wg))
+            if len(self._gm_cache) > 64:
+                self._gm_cache.clear()
+            self._gm_cache[t_c] = sums
+        return sums
 
     def covariance(self, c: np.ndarray, ramp: float = 0.0, gm: tuple[float, float] | None = None
                    ) -> np.ndarray:
