@@ -26,6 +26,7 @@ import scipy.fft
 import scipy.stats
 
 from ._validation import as_rate_array, check_fs
+from .accuracy._noise_id import _detrended, _lag1_acf
 from .model import avar_from_line_spectrum
 
 __all__ = ["FilterSignature", "SpectralFeature", "SpectralFeatures", "filter_signature", "spectral_features"]
@@ -270,14 +271,9 @@ def filter_signature(y: np.ndarray, *, z: float = 5.0) -> FilterSignature:
     if data.shape[1] != 1:
         raise ValueError(f"filter_signature takes one axis, got shape {np.shape(y)}")
     x = data[:, 0]
-    n = x.size
-    t = np.arange(n, dtype=float)
-    t -= t.mean()
-    dev = x - x.mean()
-    dev = dev - t * (float(t @ dev) / float(t @ t))
-    denom = float(dev @ dev)
-    if denom == 0:
-        return FilterSignature(0.0, 1.0 / math.sqrt(n), False)
-    r1 = float(dev[:-1] @ dev[1:]) / denom
-    se = 1.0 / math.sqrt(n)
+    se = 1.0 / math.sqrt(x.size)
+    try:  # the lag-1 autocorrelation about a least-squares line, as the noise identification forms it
+        r1 = _lag1_acf(_detrended(x))
+    except ValueError:  # a constant or straight-line record: nothing correlates
+        return FilterSignature(0.0, se, False)
     return FilterSignature(r1, se, abs(r1) > max(z * se, 0.02))
