@@ -54,3 +54,28 @@ def test_window_kernel_is_the_sub_matrix():
     for gm in (None, (1e-4, 3.7)):
         np.testing.assert_array_equal(kernel.window(2, 4).covariance(c, 1e-9, gm),
                                       kernel.covariance(c, 1e-9, gm)[2:5, 2:5])
+
+
+def test_the_prefetched_kernel_is_the_one_the_fit_uses(monkeypatch):
+    """characterize starts the kernel of its grid on a thread (`prefetch_kernel`); the fits must find that
+    kernel, not build another (a grid or term count computed differently would only waste the thread's work)."""
+    import threading
+
+    from imuavar import characterize
+    from imuavar.accuracy import _covariance
+    from imuavar.simulate import mpu9250
+
+    built_on = []
+    build = _covariance._CovarianceKernel.build.__func__
+
+    def recording_build(cls, *args, **kwargs):
+        built_on.append(threading.current_thread().name)
+        return build(cls, *args, **kwargs)
+
+    monkeypatch.setattr(_covariance._CovarianceKernel, "build", classmethod(recording_build))
+    sim = mpu9250(2**13, 100.0, seed=3)
+    _covariance._cached_kernel.cache_clear()
+    characterize(sim.data[:, [3, 4]], sim.fs, columns=("gx", "gy"))
+    info = _covariance._cached_kernel.cache_info()
+    assert built_on == ["imuavar-covariance-kernel"]  # built once, on the prefetch thread
+    assert info.misses == 1 and info.hits >= 2  # and found by both axes' fits
