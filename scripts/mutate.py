@@ -14,6 +14,7 @@ survivor's diff). The survivors' explanations live in ``tests/MUTATION.md``.
 from __future__ import annotations
 
 import argparse
+import os
 import re
 import shutil
 import subprocess
@@ -29,12 +30,22 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
     "units": (["src/imuavar/units.py"], ["tests/test_units.py"]),
     # the gap and step search behind the timeline lives in _envelope.py
     "timeline": (["src/imuavar/timeline.py", "src/imuavar/_envelope.py"], ["tests/test_timeline.py"]),
-    "accuracy": (["src/imuavar/accuracy/*.py"], ["tests/test_accuracy.py", "tests/test_properties.py"]),
+    "accuracy": (["src/imuavar/accuracy/*.py"], ["tests/test_accuracy.py", "tests/test_covariance_kernel.py",
+                                                 "tests/test_deviation_accuracy.py"]),
     "allm": (["src/imuavar/_allm.py"], ["tests/test_allm.py", "tests/test_properties.py"]),
     "avar": (["src/imuavar/avar.py"], ["tests/test_avar.py", "tests/test_avar_segments.py",
                                        "tests/test_properties.py"]),
-    # only the weights and the slope fitter: the rest of fit/ is being reworked (branch realfit)
-    "fit": (["src/imuavar/fit/_wls.py", "src/imuavar/fit/_slopes.py"], ["tests/test_fit.py"]),
+    # the fit modules that hold formulas and decisions: the weights and the least squares, the slope read-off and
+    # its regions, the minimum read-off; test_fit.py's 60 s random-curve sweep is left out (each surviving mutant
+    # would run it), test_tau_window.py exercises the read-off regions on real-looking curves
+    "fit": (["src/imuavar/fit/_wls.py", "src/imuavar/fit/_slopes.py", "src/imuavar/fit/_readoff.py",
+             "src/imuavar/fit/_minimum.py"],
+            ["tests/test_fit.py", "tests/test_tau_window.py",
+             "--deselect", "tests/test_fit.py::test_coefficients_never_negative_on_random_curves"]),
+    # the automatic tau window (spectral lines, filter term, Gauss-Markov test, misfit rule)
+    "fit_window": (["src/imuavar/fit/_window.py", "src/imuavar/fit/_auto.py"],
+                   ["tests/test_tau_window.py", "tests/test_fit.py",
+                    "--deselect", "tests/test_fit.py::test_coefficients_never_negative_on_random_curves"]),
 }
 
 
@@ -68,6 +79,16 @@ def prepare(module: str, fresh: bool) -> Path:
     )
     (work / "pyproject.toml").write_text(pyproject)
     return work
+
+
+def _plugin_env() -> dict[str, str]:
+    """The environment of a mutmut run: `mutate_fresh_caches` loaded into every pytest session (the children
+    forked per mutant must not inherit the main process's caches). Given as PYTEST_PLUGINS, not in
+    ``[tool.mutmut]``, so that the cached verdicts of earlier runs stay valid."""
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(REPO / "scripts"), env.get("PYTHONPATH", "")]))
+    env["PYTEST_PLUGINS"] = ",".join(filter(None, ["mutate_fresh_caches", env.get("PYTEST_PLUGINS", "")]))
+    return env
 
 
 def results(work: Path) -> dict[str, str]:
@@ -126,7 +147,7 @@ def main(argv: list[str] | None = None) -> int:
             else:
                 with open(work / "mutmut.log", "w") as log:  # mutmut's progress spinner, kept out of the console
                     run = subprocess.run([*MUTMUT, "run", "--max-children", str(args.jobs), *names], cwd=work,
-                                         stdout=log, stderr=subprocess.STDOUT)
+                                         stdout=log, stderr=subprocess.STDOUT, env=_plugin_env())
                 if run.returncode != 0:
                     print(f"{module}: mutmut failed (exit {run.returncode}); see {work / 'mutmut.log'}")
                     return run.returncode

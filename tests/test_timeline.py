@@ -323,3 +323,39 @@ def test_many_gaps_are_listed_five_then_counted():
                      "1 sample(s) missing before t = 5.01 s (sample 498); "
                      "1 sample(s) missing before t = 7.01 s (sample 697); "
                      "1 sample(s) missing before t = 9.01 s (sample 896) (and 2 more)"]
+
+
+def _stamps_with_a_step(n, at, shift, burst=(), fs=100.0):
+    """Stamps on a line at `fs` whose line moves `shift` periods later (samples missing; earlier for rows
+    repeated) from sample `at` on; from `at`, the deviations `burst` (periods from the old line) replace them."""
+    k = np.arange(n, dtype=float)
+    z = np.where(k >= at, float(shift), 0.0) + 1e-3 * np.sin(k)
+    z[at: at + len(burst)] = burst
+    return (k + z) / fs
+
+
+# A burst hides where between the last stamp on the old line and the first on the new one the step is; the
+# step is placed at the largest interval of that stretch (a rise) or the most negative (a fall), its size
+# exact. Rise: 3 missing after sample 1504; 1505 is 0.6 periods late, 1506 six, then the burst is released
+# (largest interval 1505 -> 1506, not the first of the stretch). Fall: 2 rows repeated from 1501 on, the first
+# three late by 0.9 to 1.8 periods (the most negative interval 1503 -> 1504, the last of the stretch).
+@pytest.mark.parametrize("at, shift, burst, expected", [
+    (1505, 3, [3.6, 9.0, 8.1, 7.2, 6.3, 5.4, 4.5, 3.6], (1506, 3)),
+    (1501, -2, [0.9, 1.8, 0.7, -1.6], (1504, -2)),
+    (1501, -2, [0.9, 3.8, 2.9, 2.0, 1.1, -1.6], (1506, -2)),
+])
+def test_a_step_hidden_in_a_burst_is_placed_at_the_stretch_largest_interval(at, shift, burst, expected):
+    t = _stamps_with_a_step(3000, at, shift, burst)
+    tl = analyze(t, unit="s")
+    assert [(g.index, g.missing) for g in tl.gaps] == [expected]
+    index = expected[0]
+    assert tl.segments == ((0, index), (index, 3000))
+
+
+@pytest.mark.parametrize("at, shift", [(1, 3), (2, 3), (2999, -2), (2998, -2)])
+def test_a_step_at_either_end_of_the_record_is_placed_exactly(at, shift):
+    # a gap after the first sample or rows repeated at the last ones (the other two cases are a burst's delay
+    # to the envelope: a late last stamp, early first stamps)
+    tl = analyze(_stamps_with_a_step(3000, at, shift), unit="s")
+    assert [(g.index, g.missing) for g in tl.gaps] == [(at, shift)]
+    assert tl.segments == ((0, at), (at, 3000))

@@ -295,14 +295,6 @@ def window_width(longest_pause: float, period: float) -> int:
     return int(max(4, 4 * math.ceil(max(pause, 1.0))))
 
 
-def slots(n: int, steps: dict[int, int]) -> np.ndarray:
-    """Each sample's position on the line, in periods: its index plus the samples missing before it."""
-    jumps = np.zeros(n)
-    for k, m in steps.items():
-        jumps[k + 1] = m
-    return np.arange(n, dtype=np.float64) + np.cumsum(jumps)
-
-
 def segments(n: int, steps: dict[int, int]) -> list[tuple[int, int]]:
     cuts = [int(k) + 1 for k in sorted(steps)]
     starts, stops = [0, *cuts], [*cuts, n]
