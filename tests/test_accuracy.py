@@ -11,7 +11,7 @@ from allantools import ci as at_ci
 from scipy import integrate, stats
 
 from conftest import nist_1000_point
-from imuavar import allan_variance, percentage_error
+from imuavar import allan_variance
 from imuavar.accuracy import (
     ONE_SIGMA,
     Interval,
@@ -21,7 +21,9 @@ from imuavar.accuracy import (
     confidence_intervals,
     edf_greenhall,
     edf_simple,
+    min_clusters,
     noise_id,
+    percentage_error,
 )
 from imuavar.avar import cluster_sizes
 from imuavar.model import NoiseModel, avar_model
@@ -563,3 +565,76 @@ def test_adev_spread_is_the_sd_of_a_chi_deviation():
     assert np.all(np.abs(adev_spread(edf) * np.sqrt(2 * edf) - 1) < 1e-4)
     with pytest.raises(ValueError, match="edf must be finite and > 0"):
         adev_spread(0.0)
+
+
+def test_eq11_closed_form_domain_and_types():
+    # paper Eq. (11), sigma = 1 / sqrt(2 (K - 1)): K = 2 is the smallest K it holds for
+    assert percentage_error(2) == pytest.approx(1 / math.sqrt(2), rel=1e-15)
+    assert type(percentage_error(9)) is float
+    k = np.array([2, 3, 51])
+    np.testing.assert_allclose(percentage_error(k), 1 / np.sqrt(2 * (k - 1)), rtol=1e-15)
+    assert isinstance(percentage_error(k), np.ndarray) and percentage_error(k).shape == (3,)
+    for bad in (1, 1.5, [5, 1.9]):
+        with pytest.raises(ValueError, match=r"^n_clusters must be >= 2 for Eq\. \(11\), got min 1"):
+            percentage_error(bad)
+
+
+@pytest.mark.parametrize("target", [0.5, 0.25, 0.2, 0.1, 0.05, 0.3, 0.123, 0.01, 0.7])
+def test_min_clusters_is_the_smallest_k_meeting_the_target(target):
+    # the definition: Eq. (11) at K meets the target (to rounding where the bound is an integer), at K - 1 not
+    k = min_clusters(target)
+    assert isinstance(k, int)
+    assert percentage_error(k) <= target * (1 + 1e-12)
+    assert k == 2 or percentage_error(k - 1) > target * (1 + 1e-12)
+
+
+@pytest.mark.parametrize("target", [0.0, 1.0, -0.1, 1.5, math.nan, math.inf])
+def test_min_clusters_rejects_a_target_outside_0_1(target):
+    with pytest.raises(ValueError, match=rf"^target_error must be a fraction in \(0, 1\), got {target!r}$"):
+        min_clusters(target)
+
+
+def _spread_reference(edf: int) -> float:
+    """sd of sqrt(X / edf), X ~ chi2(edf), for an even edf = 2n in 50-digit decimal arithmetic:
+    c = E sqrt(X / edf) = sqrt(2 / edf) Gamma(n + 1/2) / Gamma(n), Gamma(n + 1/2) / Gamma(n) =
+    (2n)! sqrt(pi) / (4**n n! (n - 1)!) exactly."""
+    from decimal import Decimal, localcontext
+    from fractions import Fraction
+
+    n = edf // 2
+    ratio = Fraction(math.factorial(2 * n), 4**n * math.factorial(n) * math.factorial(n - 1))
+    with localcontext() as ctx:
+        ctx.prec = 50
+        pi = Decimal("3.14159265358979323846264338327950288419716939937510")
+        c2 = Decimal(2) / Decimal(edf) * (Decimal(ratio.numerator) / Decimal(ratio.denominator)) ** 2 * pi
+        return float((1 - c2).sqrt())
+
+
+def test_adev_spread_matches_the_exact_gamma_ratio_on_both_sides_of_the_series_switch():
+    # Below edf = 1e4 the Gamma-function form (its rounding ~1e-7 relative at 1e4), above it the series
+    # 1/(2 e) - 1/(8 e**2) - 1/(16 e**3), whose truncation O(e**-4) is ~1e-12 relative there: the e**-2 and
+    # e**-3 terms are 1e-5 and 1e-9 of the value at e = 1e4.
+    for edf, rel in ((10, 1e-13), (400, 1e-10), (9998, 1e-6), (10002, 1e-11), (20000, 1e-12), (60000, 1e-13)):
+        assert adev_spread(float(edf)) == pytest.approx(_spread_reference(edf), rel=rel, abs=0), edf
+    spread = adev_spread(np.array([10.0, 20000.0]))
+    assert isinstance(spread, np.ndarray) and spread.shape == (2,) and type(adev_spread(10.0)) is float
+    np.testing.assert_allclose(spread, [_spread_reference(10), _spread_reference(20000)], rtol=1e-11)
+
+
+def test_edf_simple_errors_name_the_argument_and_the_formula_domain():
+    cases = [
+        ((10, 0, 0), {}, ValueError, "m must be >= 1, got 0"),
+        ((10, 1.5, 0), {}, ValueError, "m must be an integer, got 1.5"),
+        ((10.5, 1, 0), {}, ValueError, "n (phase points) must be an integer, got 10.5"),
+        ((10, 1, 0), {"overlapping": "no"}, TypeError, "overlapping must be True or False, got 'no' (str)"),
+        # (N - 1) / (2m) = 1 exactly: ln of it is 0 and the formula's edf of 1 is outside its domain
+        ((11, 5, 1), {}, ValueError, "SP 1065 flicker-PM formula needs (N - 1) / (2m) > 1, got N=11, m=5"),
+        ((101, 3, 1), {"overlapping": False}, ValueError,
+         "the standard-estimator EDF of flicker PM (alpha=1) depends on the high-frequency cutoff; use "
+         "edf_greenhall(1, 2, m, n, overlapping=False)"),
+    ]
+    for args, kwargs, error, message in cases:
+        with pytest.raises(error) as err:
+            edf_simple(*args, **kwargs)
+        assert str(err.value) == message
+    assert edf_simple(13, 5, 1) > 1  # (N - 1) / (2m) = 1.2: inside the domain

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from imuavar.accuracy import avar_covariance
 from imuavar.accuracy._covariance import _kernel
@@ -54,3 +55,89 @@ def test_window_kernel_is_the_sub_matrix():
     for gm in (None, (1e-4, 3.7)):
         np.testing.assert_array_equal(kernel.window(2, 4).covariance(c, 1e-9, gm),
                                       kernel.covariance(c, 1e-9, gm)[2:5, 2:5])
+
+
+def _exact_cov_terms(m, n, overlapping, structure, ramp=0.0):
+    """Cov(avar_i, avar_j) = 2 tr(A_i S A_j S) + 4 mu' A_i S A_j mu for a phase x of mean mu and generalised
+    covariance S_kl = -G(t_k - t_l) / 2 (G the phase's structure function E (x(t) - x(0))**2 of the noise
+    terms; only the second-difference forms A, which annihilate constants and lines, see S), mu the phase of
+    a rate ramp R t, R t**2 / 2."""
+    t = np.arange(n + 1) / FS
+    s = -0.5 * structure(t[:, None] - t[None, :])
+    mu = ramp * t**2 / 2
+    forms = []
+    for mi in m:
+        starts = np.arange(0, n + 1 - 2 * mi, 1 if overlapping else mi)
+        d = np.zeros((starts.size, n + 1))
+        d[np.arange(starts.size), starts] = 1.0
+        d[np.arange(starts.size), starts + mi] = -2.0
+        d[np.arange(starts.size), starts + 2 * mi] = 1.0
+        forms.append(d.T @ d / (2.0 * (mi / FS) ** 2 * starts.size))
+    return np.array([[2.0 * np.trace(a @ s @ b @ s) + 4.0 * mu @ a @ s @ b @ mu for b in forms] for a in forms])
+
+
+# Structure functions E (x(t) - x(0))**2 of the phase x = int y of each rate term (IEEE Std 952 Annex C): white
+# rate N**2 |t|; rate random walk -K**2 |t|**3 / 6 (a generalised one: only increments of second order see it);
+# flicker rate -(B**2 / pi) t**2 ln|t| (generalised, up to a quadratic that second differences remove);
+# white phase (quantization) 2 Q**2 for t != 0; Gauss-Markov rate of variance s2, correlation time T:
+# 2 s2 T**2 (|t| / T - 1 + exp(-|t| / T)), the double integral of s2 exp(-|u - v| / T).
+def _structure(t, Q=0.0, N=0.0, B=0.0, K=0.0, gm_sigma=0.0, gm_tau=1.0):
+    at = np.abs(t)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        flicker = np.where(at > 0, t * t * np.log(np.where(at > 0, at, 1.0)), 0.0)
+    return (2 * Q**2 * (at > 0) + N**2 * at - B**2 / np.pi * flicker - K**2 * at**3 / 6
+            + 2 * gm_sigma**2 * gm_tau**2 * (at / gm_tau - 1 + np.exp(-at / gm_tau)))
+
+
+ALL_TERMS = {"Q": 0.05, "N": 0.3, "B": 0.1, "K": 0.05, "R": 0.7, "gm_sigma": 0.2, "gm_tau": 0.37}
+
+
+@pytest.mark.parametrize("terms, rtol", [
+    ({"N": 0.3, "R": 0.7}, 1e-9), ({"N": 0.3, "gm_sigma": 0.2, "gm_tau": 0.37}, 1e-9), ({"N": 0.3, "B": 0.1}, 1e-9),
+    # The ramp's cross term 4 mu_i mu_j C sums the flicker and Gauss-Markov covariances C themselves, not their
+    # squares: outside the exactly summed window (32 lags) the Gauss-Legendre integral stands for the lattice
+    # sum to the midpoint rule's sum of C'' / 24, ~1e-5 of it for C ~ lag**-2 (3e-5 measured with B and R).
+    (ALL_TERMS, 1e-4),
+])
+@pytest.mark.parametrize("overlapping", [True, False])
+def test_kernel_with_every_term_equals_the_exact_covariance(terms, rtol, overlapping):
+    # The overlapping estimator's lag sums are exact (Q, N, K: piecewise cubic) or summed to quadrature
+    # accuracy (B, Gauss-Markov); the standard estimator's are exact on the diagonal and to its edge effect of
+    # one cluster off it. 121 samples: the standard estimator's n // m - 1 differences are not n / m - 1 at
+    # m = 2, 5, 7, 8.
+    m, n = np.array([1, 2, 3, 5, 7, 8]), 121
+    ramp = terms.get("R", 0.0)
+    structure = {k: v for k, v in terms.items() if k != "R"}
+    exact = _exact_cov_terms(m, n, overlapping, lambda t: _structure(t, **structure), ramp)
+    cov = avar_covariance(m, n, FS, overlapping=overlapping, **terms)
+    if overlapping:
+        np.testing.assert_allclose(cov, exact, rtol=rtol)
+    else:
+        np.testing.assert_allclose(np.diag(cov), np.diag(exact), rtol=rtol)
+        n_terms = n // m - 1
+        assert np.all(np.abs(cov / exact - 1) <= 1.0 / np.minimum.outer(n_terms, n_terms))
+
+
+def test_structure_functions_reproduce_each_term_avar():
+    # the test's own structure functions against the noise model's AVAR: Var d / (2 tau**2) with
+    # Var d = -1/2 sum_pq D_p D_q G((q - p) tau), D = (1, -2, 1)
+    from imuavar.model import avar_model
+
+    d = np.array([1.0, -2.0, 1.0])
+    for tau in (0.1, 1.0, 7.3):
+        lags = (np.arange(3)[None, :] - np.arange(3)[:, None]) * tau
+        for term, kwargs in (("Q", {"Q": 0.05}), ("N", {"N": 0.3}), ("B", {"B": 0.1}), ("K", {"K": 0.05})):
+            avar = -0.5 * d @ _structure(lags, **kwargs) @ d / (2 * tau**2)
+            assert avar == pytest.approx(float(avar_model(tau, **kwargs)), rel=1e-12), (term, tau)
+
+
+def test_covariance_sizes_at_the_limits_and_errors():
+    # the largest cluster size of 120 samples is 59 (two clusters need 2 m + 1 <= 120 phase points)
+    exact = _exact_cov_terms(np.array([59]), 120, True, lambda t: _structure(t, N=0.3))
+    np.testing.assert_allclose(avar_covariance([59], 120, FS, N=0.3), exact, rtol=1e-9)
+    for m in ([60], [0, 3], [], [[1, 2]]):
+        with pytest.raises(ValueError) as err:
+            avar_covariance(m, 120, FS, N=0.3)
+        assert str(err.value) == f"m must be 1-D cluster sizes in 1..floor((n_samples-1)/2), got {m!r}"
+    with pytest.raises(TypeError, match=r"^overlapping must be True or False, got 'no' \(str\)$"):
+        avar_covariance([1], 120, FS, overlapping="no", N=0.3)
