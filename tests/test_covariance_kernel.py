@@ -141,3 +141,46 @@ def test_covariance_sizes_at_the_limits_and_errors():
         assert str(err.value) == f"m must be 1-D cluster sizes in 1..floor((n_samples-1)/2), got {m!r}"
     with pytest.raises(TypeError, match=r"^overlapping must be True or False, got 'no' \(str\)$"):
         avar_covariance([1], 120, FS, overlapping="no", N=0.3)
+
+
+def _lattice_cov(m, n, overlapping, structure, ramp=0.0):
+    """The covariance as the estimator's double sum over difference positions, done lag by lag with each lag's
+    exact multiplicity: sum_h count(h) [2 C(h)**2 + 4 mu_i mu_j C(h)] / (4 tau_i**2 tau_j**2 n_i n_j), C(h) =
+    Cov(d_0(m_i), d_h(m_j)) = -1/2 sum_pq D_p D_q G(h + q m_j - p m_i), mu = R tau**2. No quadrature, no tail."""
+    tau = m / FS
+    n_terms = (n - 2 * m + 1) if overlapping else (n // m - 1)
+    d = np.array([1.0, -2.0, 1.0])
+    out = np.empty((m.size, m.size))
+    for i in range(m.size):
+        for j in range(m.size):
+            mi, mj, ni, nj = m[i], m[j], n_terms[i], n_terms[j]
+            if overlapping:
+                h = np.arange(-(ni - 1), nj)
+                count = np.minimum(ni, nj - h) - np.maximum(0, -h)
+            else:
+                h, count = np.unique(np.subtract.outer(np.arange(nj) * mj, np.arange(ni) * mi), return_counts=True)
+            t = (h[:, None, None] + np.arange(3)[None, None, :] * mj - np.arange(3)[None, :, None] * mi) / FS
+            c = -0.5 * np.einsum("p,q,hpq->h", d, d, structure(t))
+            s = 2 * count @ c**2 + 4 * ramp**2 * tau[i] ** 2 * tau[j] ** 2 * (count @ c)
+            out[i, j] = s / (4 * tau[i] ** 2 * tau[j] ** 2 * ni * nj)
+    return out
+
+
+@pytest.mark.parametrize("terms, rtol", [
+    ({"Q": 0.05, "N": 0.3, "K": 0.05, "R": 0.7}, 1e-8),  # piecewise cubic: exact but for rounding in long sums
+    # flicker: its C**2 ~ lag**-4 summed to 64 (m_i + m_j) lags past the support, the rest ~(128)**-3 / 3 = 2e-7
+    ({"N": 0.3, "B": 0.1}, 1e-6),
+    # a Gauss-Markov time of 3.7 samples: the tail left out is exp(-2 * 128 / 3.7) of the sum
+    ({"N": 0.3, "gm_sigma": 0.2, "gm_tau": 0.37}, 1e-9),
+])
+def test_kernel_quadrature_on_a_long_record_equals_the_lattice_sum(terms, rtol):
+    # 4,000 samples: the lag range far outgrows the exactly summed windows, so the Gauss-Legendre pieces between
+    # the breakpoints carry most of the sum
+    m, n = np.array([1, 2, 3, 4, 8, 16, 32, 64, 100]), 4000
+    structure = {k: v for k, v in terms.items() if k != "R"}
+    exact = _lattice_cov(m, n, True, lambda t: _structure(t, **structure), terms.get("R", 0.0))
+    np.testing.assert_allclose(avar_covariance(m, n, FS, overlapping=True, **terms), exact, rtol=rtol)
+    if "B" not in terms:
+        exact = _lattice_cov(m, n, False, lambda t: _structure(t, **structure), terms.get("R", 0.0))
+        np.testing.assert_allclose(np.diag(avar_covariance(m, n, FS, overlapping=False, **terms)), np.diag(exact),
+                                   rtol=rtol)
