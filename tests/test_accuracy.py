@@ -638,3 +638,43 @@ def test_edf_simple_errors_name_the_argument_and_the_formula_domain():
             edf_simple(*args, **kwargs)
         assert str(err.value) == message
     assert edf_simple(13, 5, 1) > 1  # (N - 1) / (2m) = 1.2: inside the domain
+
+
+def test_confidence_intervals_fields_dask_rate_and_messages_in_full():
+    import dask.array as da
+
+    y = np.random.default_rng(8).standard_normal((4096, 2))
+    ov = allan_variance(y, 10.0, "octave")
+    simple = confidence_intervals(ov, alpha=0, method="simple")
+    np.testing.assert_array_equal(simple.tau, ov.tau)
+    np.testing.assert_array_equal(simple.m, ov.m)
+    assert (simple.method, simple.phase_model, simple.ci) == ("simple", "sampled", 0.683)
+    expected = [edf_simple(4097, int(m), 0, overlapping=True) for m in ov.m]  # SP 1065 Table 5
+    np.testing.assert_allclose(simple.edf, np.column_stack([expected, expected]), rtol=1e-15)
+    averaged = confidence_intervals(ov, alpha=-1, phase_model="averaged")
+    assert averaged.phase_model == "averaged"
+    np.testing.assert_allclose(averaged.edf[:, 0], [edf_greenhall(-1, 2, int(m), 4097, phase_model="averaged")
+                                                    for m in ov.m], rtol=1e-15)
+    # the noise type identified from a dask array of the rate is that from the array itself
+    from_numpy = confidence_intervals(ov, y=y)
+    from_dask = confidence_intervals(ov, y=da.from_array(y, chunks=(1000, 2)))
+    np.testing.assert_array_equal(from_dask.alpha, from_numpy.alpha)
+    np.testing.assert_array_equal(from_dask.edf, from_numpy.edf)
+    np.testing.assert_array_equal(from_dask.alpha_identified, from_numpy.alpha_identified)
+    cases = [
+        (([1.0],), {}, TypeError, "result must be an AllanResult (from imuavar.allan_variance) or a DeviationResult "
+                                  "(from imuavar.hadamard_variance and the others), got list"),
+        ((ov,), {"alpha": 0, "method": "x"}, ValueError, "method must be one of greenhall, simple, eq11, got 'x'"),
+        ((ov,), {"alpha": 0, "phase_model": "x"}, ValueError,
+         "phase_model must be 'averaged' or 'sampled', got 'x'"),
+        ((ov,), {}, ValueError, "alpha is None, so the noise type must be identified from the data: pass y (the "
+                                "rate samples the result came from) or give alpha explicitly"),
+        ((ov,), {"y": y[:100]}, ValueError, "y has shape (100, 2) but the result is for 4096 samples x 2 axes"),
+        ((ov,), {"alpha": 0.5}, ValueError, "alpha must hold integer power-law exponents, got [0.5]"),
+        ((ov,), {"alpha": "a"}, ValueError, "alpha must hold integer power-law exponents, got ['a']"),
+        ((ov,), {"alpha": 0, "ci": 0.0}, ValueError, "ci must be a confidence level in (0, 1), got 0.0"),
+    ]
+    for args, kwargs, error, message in cases:
+        with pytest.raises(error) as err:
+            confidence_intervals(*args, **kwargs)
+        assert str(err.value) == message, kwargs
