@@ -36,12 +36,14 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
     "avar": (["src/imuavar/avar.py"], ["tests/test_avar.py", "tests/test_avar_segments.py",
                                        "tests/test_properties.py"]),
     # the fit modules that hold formulas and decisions: the weights and the least squares, the slope read-off and
-    # its regions, the minimum read-off; test_fit.py's 60 s random-curve sweep is left out (each surviving mutant
-    # would run it), test_tau_window.py exercises the read-off regions on real-looking curves
+    # its regions, the minimum read-off; test_tau_window.py exercises the read-off regions on real-looking
+    # curves. Left out, as each surviving mutant would run them: test_fit.py's 60 s random-curve sweep and its
+    # result-container test (3 s, of _results.py, which is not mutated here)
     "fit": (["src/imuavar/fit/_wls.py", "src/imuavar/fit/_slopes.py", "src/imuavar/fit/_readoff.py",
              "src/imuavar/fit/_minimum.py"],
             ["tests/test_fit.py", "tests/test_tau_window.py",
-             "--deselect", "tests/test_fit.py::test_coefficients_never_negative_on_random_curves"]),
+             "--deselect", "tests/test_fit.py::test_coefficients_never_negative_on_random_curves",
+             "--deselect", "tests/test_fit.py::test_multi_axis_container_and_frames"]),
     # the automatic tau window (spectral lines, filter term, Gauss-Markov test, misfit rule)
     "fit_window": (["src/imuavar/fit/_window.py", "src/imuavar/fit/_auto.py"],
                    ["tests/test_tau_window.py", "tests/test_fit.py",
