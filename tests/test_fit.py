@@ -328,3 +328,35 @@ def test_ramp_only_curve():
     fit = fit_noise(model_curve(2**16, 100.0, 100.0, R=1e-3))
     assert fit.R == pytest.approx(1e-3, rel=1e-9)
     assert fit.active == ("R",)
+
+
+def test_minimum_method_reads_b_at_the_curves_lowest_point():
+    # paper Section 5: B = min ADEV / sqrt(2 ln 2 / pi), wherever the minimum lies; with white noise and rate
+    # random walk still adding there it is an upper bound on B. Its interval is the chi-squared one of that
+    # point with the EDF of the noise type there (flicker FM, alpha = -1, on a plateau).
+    from imuavar.accuracy import chi2_interval
+    from imuavar.model import BI_FACTOR
+
+    n, fs = 2**20, 100.0
+    res = model_curve(n, fs, None, N=7e-3, B=4e-3, K=1e-4)
+    fit = fit_noise(res, "minimum", unit="deg/s")
+    i = int(np.argmin(res.adev))
+    assert 0 < i < res.tau.size - 1  # a turning point inside the curve
+    assert fit.B == pytest.approx(res.adev[i] / BI_FACTOR, rel=1e-15) and fit.B > 4e-3
+    b = fit.terms["B"]
+    assert b.tau_range == (res.tau[i], res.tau[i]) and b.unit == "deg/s"
+    assert b.note == f"minimum at tau = {res.tau[i]:g} s, alpha = -1"
+    edf = edf_greenhall(-1, 2, int(res.m[i]), n + 1, phase_model="sampled")
+    interval = chi2_interval(res.avar[i], edf, 0.683)
+    assert (b.low, b.high) == pytest.approx((math.sqrt(interval.low) / BI_FACTOR,
+                                             math.sqrt(interval.high) / BI_FACTOR), rel=1e-12)
+    for other in ("Q", "N", "K", "R"):
+        assert math.isnan(getattr(fit, other))
+        assert fit.terms[other].note == "not read: the minimum read-off gives B only"
+    assert (fit.method, fit.active, fit.covariance, fit.dof) == ("minimum", ("B",), "none", 0)
+    np.testing.assert_array_equal(fit.model_avar, fit.predict(res.tau))
+    # a flat curve (B alone): the read-off is B itself
+    assert fit_noise(model_curve(n, fs, None, B=4e-3), "minimum").B == pytest.approx(4e-3, rel=1e-12)
+    with pytest.raises(ValueError) as err:
+        fit_noise(res, "minimum", terms=("N", "K"))
+    assert str(err.value) == "method 'minimum' reads only the bias instability: terms must include 'B'"
