@@ -130,3 +130,96 @@ def test_forced_window_over_a_broad_resonance_is_a_misfit():
     auto = fit_real(res, y, None)
     assert auto.window.first > 0
     assert abs(auto.fit.N / sensor.white_noise(FS) - 1) < 0.05
+
+
+def _pieces(slopes, tau0=0.01, adev0=0.35):
+    """A log-log ADEV of straight segments of the given slopes on an octave grid from tau0: tau, avar."""
+    log_tau = np.log(tau0) + np.arange(len(slopes) + 1) * math.log(2.0)
+    log_adev = math.log(adev0) + np.concatenate(([0.0], np.cumsum(np.array(slopes) * math.log(2.0))))
+    return np.exp(log_tau), np.exp(2 * log_adev)
+
+
+def _line_value(tau, avar, pts, slope, at):
+    """A line of `slope` through the log-log points `pts` (least squares), read at tau = `at`."""
+    return math.exp(np.mean(0.5 * np.log(avar[pts]) - slope * np.log(tau[pts])) + slope * math.log(at))
+
+
+def test_loglog_slope_range_is_inclusive_and_needs_two_points():
+    from imuavar.fit import loglog_slope
+
+    tau, avar = _pieces([-1.0] * 3 + [0.5] * 3)
+    adev = np.sqrt(avar)
+    assert loglog_slope(tau, adev, tau_max=tau[3]) == pytest.approx(-1.0, abs=1e-12)
+    assert loglog_slope(tau, adev, tau_min=tau[3]) == pytest.approx(0.5, abs=1e-12)
+    assert loglog_slope(tau, adev, tau[1], tau[3]) == pytest.approx(-1.0, abs=1e-12)
+    with pytest.raises(ValueError) as err:
+        loglog_slope(tau, adev, tau_min=tau[6])
+    assert str(err.value) == f"fewer than 2 points with {tau[6]} <= tau <= None s to fit a slope to"
+
+
+def test_curve_minimum_rules():
+    # the lowest turning point among points with >= 8 degrees of freedom (8 included) ...
+    assert curve_minimum(np.array([2.0, 1.0, 2.0, 0.5]), np.array([8, 8, 8, 7.9])) == 1
+    assert curve_minimum(np.array([4.0, 1.0, 2.0, 0.5, 3.0]), np.full(5, 100.0)) == 3
+    # ... else the lowest such point, else the lowest of all
+    assert curve_minimum(np.array([4.0, 3.0, 2.0, 1.0]), np.array([100, 100, 100, 2.0])) == 2
+    assert curve_minimum(np.array([4.0, 2.0, 1.0, 1.5, 0.1]), np.full(5, 2.0)) == 4
+
+
+def test_readoff_regions_values_and_intervals():
+    # Q from a -1 run starting at one of the first three points; N from the earliest -1/2 run of >= 3 segments
+    # (the 2-segment run at the start is skipped); B at the turning floor; K the longest +1/2 run after it.
+    slopes = [-1.0] * 2 + [-0.5] * 2 + [0.0] * 2 + [-0.5] * 4 + [-0.05, 0.05] + [0.5] * 2 + [1.0] + [0.5] * 3
+    tau, avar = _pieces(slopes)
+    edf = np.full(tau.size, 200.0)
+    terms, notes = robust_slopes(tau, avar, edf, "deg/s", 0.125, ["Q", "N", "B", "K", "R"], _fit.Term)
+    q, n, b, k, r = terms
+    assert q.value == pytest.approx(_line_value(tau, avar, np.arange(0, 3), -1.0, math.sqrt(3)), rel=1e-12)
+    assert q.tau_range == (tau[0], tau[2]) and q.note.startswith("slope -1 region of 3 points before")
+    assert n.value == pytest.approx(_line_value(tau, avar, np.arange(6, 11), -0.5, 1.0), rel=1e-12)
+    assert n.tau_range == (tau[6], tau[10])
+    # the interval exp(+-se), se = sqrt(sum 1 / (2 edf)) / points: 5 points of 200 degrees of freedom
+    se = math.sqrt(5 / 400) / 5
+    assert (n.low, n.high) == pytest.approx((n.value * math.exp(-se), n.value * math.exp(se)), rel=1e-12)
+    i_min = 11  # the floor's turning point
+    assert b.value == pytest.approx(math.sqrt(avar[i_min]) / _fit.BI_FACTOR, rel=1e-12)
+    assert b.tau_range == (tau[i_min - 1], tau[i_min + 1])
+    assert b.low == pytest.approx(b.value * math.exp(-math.sqrt(1 / 400)), rel=1e-12)
+    assert k.tau_range == (tau[15], tau[18]) and r.tau_range == (tau[14], tau[15])
+    assert k.value == pytest.approx(_line_value(tau, avar, np.arange(15, 19), 0.5, 3.0), rel=1e-12)
+    assert r.value == pytest.approx(_line_value(tau, avar, np.arange(14, 16), 1.0, math.sqrt(2)), rel=1e-12)
+    assert notes == [] and [t.unit for t in terms] == ["deg/s*s", "deg/s/sqrt(Hz)", "deg/s", "deg/s/sqrt(s)",
+                                                         "deg/s/s"]
+    # runs shorter than 3 segments only: the earliest
+    tau, avar = _pieces([-0.5] * 2 + [0.0] + [-0.5] * 2 + [0.0] * 2 + [0.5] * 2)
+    (n,), _ = robust_slopes(tau, avar, np.full(tau.size, 200.0), None, 0.125, ["N"], _fit.Term)
+    assert n.tau_range == (tau[0], tau[2])
+
+
+def test_readoff_says_why_a_term_is_not_read():
+    # a -1 run starting at the fourth point is not quantization; a curve still falling at its end has no floor
+    tau, avar = _pieces([-0.5] * 3 + [-1.0] * 3 + [-0.5] * 2)
+    terms, notes = robust_slopes(tau, avar, np.full(tau.size, 200.0), None, 0.125, ["Q", "B", "K"], _fit.Term)
+    q, b, k = terms
+    assert math.isnan(q.value) and q.note == ("no ADEV slope of -1 +- 0.125 starting within the first 3 cluster "
+                                              "sizes (where quantization noise would show)")
+    assert math.isnan(b.value) and b.note == (
+        f"no neighbouring points with an ADEV slope of +0 +- 0.125 at the curve's minimum (tau = {tau[-1]:.3g} s), "
+        "and the curve does not turn there: no bias-instability floor")
+    assert math.isnan(k.value) and k.note == (f"no neighbouring points with an ADEV slope of +0.5 +- 0.125 after "
+                                              f"the curve's minimum (tau = {tau[-1]:.3g} s)")
+    assert notes == [f"Q: {q.note}", f"B: {b.note}", f"K: {k.note}"]
+    assert all(math.isnan(x) for t in terms for x in (t.low, t.high, *t.tau_range))
+    # the same run starting at the third point is read
+    tau, avar = _pieces([-0.5] * 2 + [-1.0] * 3 + [0.0] * 2)
+    (q,), _ = robust_slopes(tau, avar, np.full(tau.size, 200.0), None, 0.125, ["Q"], _fit.Term)
+    assert q.tau_range == (tau[2], tau[5])
+
+
+def test_contradictions_factor_is_exclusive_and_needs_positive_values():
+    assert contradictions({"N": 1.0, "B": 2.0}, {"N": 2.0, "B": 1.0}) == []  # a factor of exactly 2
+    assert contradictions({"N": 1.0}, {"N": 2.0 + 1e-12}) == ["N"]
+    assert contradictions({"N": 1.0}, {"N": 3.5}, factor=3.0) == ["N"]
+    assert contradictions({"N": 1.0}, {"N": 3.5}, factor=4.0) == []
+    assert contradictions({"N": 0.0, "B": 1.0}, {"N": 1.0}) == []  # B has no read-off
+    assert contradictions({"N": 1.0}, {"N": 0.0}) == [] and contradictions({"N": 1.0}, {"N": math.inf}) == []
