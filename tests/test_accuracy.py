@@ -678,3 +678,47 @@ def test_confidence_intervals_fields_dask_rate_and_messages_in_full():
         with pytest.raises(error) as err:
             confidence_intervals(*args, **kwargs)
         assert str(err.value) == message, kwargs
+
+
+def test_noise_id_differences_at_most_dmax_and_the_dask_route():
+    import dask.array as da
+
+    rng = np.random.default_rng(12)
+    # a triply integrated white rate (S_y ~ f**-6): still correlated after two differences, so the rule stops
+    # at dmax (2 by default) with alpha limited to -2
+    y3 = np.cumsum(np.cumsum(np.cumsum(rng.standard_normal(3000))))
+    ident = noise_id(y3, [1, 2])
+    assert ident.d.tolist() == [2, 2] and ident.alpha.tolist() == [-2, -2]
+    assert noise_id(y3, [1], dmax=3).d.tolist() == [3]
+    assert noise_id(rng.standard_normal(3000), [1], dmin=1).d.tolist() == [1]
+    np.testing.assert_array_equal(ident.tau, [1.0, 2.0])  # tau = m / fs, fs = 1 Hz unless given
+    np.testing.assert_array_equal(noise_id(y3, [1, 2], 4.0).tau, [0.25, 0.5])
+    # a dask array is identified block by block, to the same result as in memory, 1-D or 2-D
+    y = np.column_stack([rng.standard_normal(5000), np.cumsum(rng.standard_normal(5000))])
+    for data in (y[:, 1], y):
+        eager, lazy = noise_id(data, [1, 4, 16]), noise_id(da.from_array(data, chunks=1200), [1, 4, 16])
+        assert lazy.alpha.shape == eager.alpha.shape == (3, *data.shape[1:])
+        np.testing.assert_array_equal(lazy.alpha, eager.alpha)
+        np.testing.assert_array_equal(lazy.d, eager.d)
+        np.testing.assert_allclose(lazy.alpha_float, eager.alpha_float, rtol=1e-12)
+
+
+def test_noise_id_messages_in_full():
+    y = np.random.default_rng(2).standard_normal(100)
+    assert noise_id(y, [1, 100]).identified.tolist() == [True, False]  # m = n is a size, if not identified
+    cases = [(([],), {}, "m must be whole cluster sizes in samples, got []"),
+             (([1.5],), {}, "m must be whole cluster sizes in samples, got [1.5]"),
+             (([0, 3],), {}, "cluster sizes must lie in 1..100 (the number of samples), got 0..3"),
+             (([1, 101],), {}, "cluster sizes must lie in 1..100 (the number of samples), got 1..101"),
+             (([1],), {"dmin": -1}, "dmin must be >= 0, got -1"),
+             (([1],), {"dmin": 2, "dmax": 1}, "dmax must be >= 2, got 1"),
+             (([1],), {"min_points": 2}, "min_points must be >= 3, got 2"),
+             (([4],), {"min_points": 30}, "no cluster size leaves 30 averages of the 100 samples (largest usable m is "
+                                          "3); pass alpha explicitly")]
+    for args, kwargs, message in cases:
+        with pytest.raises(ValueError) as err:
+            noise_id(y, *args, **kwargs)
+        assert str(err.value) == message
+    with pytest.raises(ValueError) as err:
+        noise_id(np.ones(100), [1])
+    assert str(err.value) == "noise_id: axis 0, m = 1: series is constant: its noise type is undefined"
