@@ -119,16 +119,25 @@ def test_kernel_with_every_term_equals_the_exact_covariance(terms, rtol, overlap
 
 
 def test_structure_functions_reproduce_each_term_avar():
-    # the test's own structure functions against the noise model's AVAR: Var d / (2 tau**2) with
+    # the test's structure functions and the package's (`_covariance._structure`, unit coefficient) against
+    # the noise model's AVAR (IEEE Std 952 Table 1 and the Gauss-Markov term): Var d / (2 tau**2) with
     # Var d = -1/2 sum_pq D_p D_q G((q - p) tau), D = (1, -2, 1)
+    from imuavar.accuracy._covariance import _structure as package_structure
     from imuavar.model import avar_model
 
     d = np.array([1.0, -2.0, 1.0])
+    coefs = (("Q", 0.05, {}), ("N", 0.3, {}), ("B", 0.1, {}), ("K", 0.05, {}), ("GM", 0.2, {"gm_tau": 0.37}))
     for tau in (0.1, 1.0, 7.3):
         lags = (np.arange(3)[None, :] - np.arange(3)[:, None]) * tau
-        for term, kwargs in (("Q", {"Q": 0.05}), ("N", {"N": 0.3}), ("B", {"B": 0.1}), ("K", {"K": 0.05})):
-            avar = -0.5 * d @ _structure(lags, **kwargs) @ d / (2 * tau**2)
-            assert avar == pytest.approx(float(avar_model(tau, **kwargs)), rel=1e-12), (term, tau)
+        for term, value, extra in coefs:
+            name = "gm_sigma" if term == "GM" else term
+            want = float(avar_model(tau, **{name: value}, **extra))
+            ours = -0.5 * d @ _structure(lags, **{name: value}, **extra) @ d / (2 * tau**2)
+            package = -0.5 * value**2 * d @ package_structure(term, lags, extra.get("gm_tau")) @ d / (2 * tau**2)
+            assert ours == pytest.approx(want, rel=1e-12), (term, tau)
+            assert package == pytest.approx(want, rel=1e-12), (term, tau)
+    with pytest.raises(ValueError, match="^R$"):
+        package_structure("R", lags)
 
 
 def test_covariance_sizes_at_the_limits_and_errors():
