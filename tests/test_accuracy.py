@@ -722,3 +722,48 @@ def test_noise_id_messages_in_full():
     with pytest.raises(ValueError) as err:
         noise_id(np.ones(100), [1])
     assert str(err.value) == "noise_id: axis 0, m = 1: series is constant: its noise type is undefined"
+
+
+def test_greenhall_hadamard_range_matches_allantools():
+    # alpha = -3 and -4 exist only for d = 3 (the Hadamard variance): every case against allantools 2024.6
+    compared = 0
+    for alpha, m, n, overlapping, modified in itertools.product(
+            [-3, -4], [1, 2, 3, 4, 8, 16, 33, 34, 100, 256], [60, 1001, 10001], [True, False], [False, True]):
+        if n < (m / (1 if modified else m) + 3 * m):
+            continue
+        try:
+            ref = at_ci.edf_greenhall(alpha, 3, m, n, overlapping=overlapping, modified=modified)
+        except AssertionError:  # allantools' Table 2 lookup has no alpha = -4 row (the paper has: 1.302, 0.535)
+            continue
+        ours = edf_greenhall(alpha, 3, m, n, overlapping=overlapping, modified=modified)
+        assert ours == pytest.approx(ref, rel=1e-9), (alpha, m, n, overlapping, modified)
+        compared += 1
+    assert compared > 100
+
+
+def test_edf_errors_in_full():
+    cases = [
+        (lambda: edf_greenhall(-5, 3, 1, 100), "alpha=-5 is not covered for d=3: need -4 <= alpha <= 2 and alpha + "
+                                               "2d > 1"),
+        (lambda: edf_greenhall(3, 2, 1, 100), "alpha=3 is not covered for d=2: need -4 <= alpha <= 2 and alpha + "
+                                              "2d > 1"),
+        (lambda: edf_greenhall(-3, 2, 1, 100), "alpha=-3 is not covered for d=2: need -4 <= alpha <= 2 and alpha + "
+                                               "2d > 1"),
+        (lambda: edf_greenhall(0.5, 2, 1, 100), "alpha must be an integer, got 0.5"),
+        (lambda: edf_greenhall(0, 2.5, 1, 100), "d must be an integer, got 2.5"),
+        (lambda: edf_greenhall(0, 2, 0, 100), "m must be >= 1, got 0"),
+        (lambda: edf_greenhall(0, 2, 1, 100.5), "n (phase points) must be an integer, got 100.5"),
+        (lambda: edf_simple(100, 1, 3), "alpha must be one of [2, 1, 0, -1, -2] (power-law exponent of the rate "
+                                        "PSD), got 3"),
+        (lambda: edf_simple(100, 1, 0.5), "alpha must be an integer, got 0.5"),
+    ]
+    for call, message in cases:
+        with pytest.raises(ValueError) as err:
+            call()
+        assert str(err.value) == message
+    for kwargs, message in (({"overlapping": 1}, "overlapping must be True or False, got 1 (int)"),
+                            ({"modified": "no"}, "modified must be True or False, got 'no' (str)")):
+        with pytest.raises(TypeError) as err:
+            edf_greenhall(0, 2, 1, 100, **kwargs)
+        assert str(err.value) == message
+    assert edf_greenhall(-4, 3, 4, 1001) > 0 and edf_greenhall(2, 2, 1, 100) > 0  # both ends of the range
