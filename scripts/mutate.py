@@ -14,6 +14,9 @@ survivor's diff). The survivors' explanations live in ``tests/MUTATION.md``.
 from __future__ import annotations
 
 import argparse
+import ast
+import difflib
+import json
 import os
 import re
 import shutil
@@ -105,14 +108,43 @@ def results(work: Path) -> dict[str, str]:
     return found
 
 
+def mutant_diffs(work: Path) -> dict[str, list[str]]:
+    """mutant name -> its changed lines ("-old", "+new"), read from the mutated sources in ``mutants/`` (each
+    mutant is a copy of its function named ``<function>__mutmut_<k>`` beside ``<function>__mutmut_orig``);
+    ``mutmut show`` gives the same, one process (about a second) per mutant."""
+    diffs: dict[str, list[str]] = {}
+    for meta in (work / "mutants" / "src").rglob("*.py.meta"):
+        source = meta.with_suffix("")
+        lines = source.read_text().splitlines()
+        functions = {node.name: lines[node.lineno - 1: node.end_lineno]
+                     for node in ast.walk(ast.parse("\n".join(lines)))
+                     if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef)}
+        module = ".".join(source.relative_to(work / "mutants" / "src").with_suffix("").parts)
+        for name in json.loads(meta.read_text())["exit_code_by_key"]:
+            local = name[len(module) + 1:]
+            original = functions.get(local.rsplit("__mutmut_", 1)[0] + "__mutmut_orig")
+            mutant = functions.get(local)
+            if original is None or mutant is None:
+                continue
+            # the def lines differ by the names; compare them with the names taken out
+            suffix = "__mutmut_" + local.rsplit("__mutmut_", 1)[1]
+            head = [original[0].replace("__mutmut_orig", ""), mutant[0].replace(suffix, "")]
+            changed = [] if head[0] == head[1] else ["-" + head[0].strip(), "+" + head[1].strip()]
+            changed += [line[0] + line[1:].strip()
+                        for line in difflib.unified_diff(original[1:], mutant[1:], lineterm="", n=0)
+                        if line[:1] in "+-" and not line.startswith(("---", "+++"))]
+            diffs[name] = changed
+    return diffs
+
+
 def report(module: str, work: Path) -> tuple[int, int, list[str]]:
     status = results(work)
     killed = sum(1 for s in status.values() if s in ("killed", "timeout"))
     survivors = sorted(name for name, s in status.items() if s not in ("killed", "timeout"))
+    diffs = mutant_diffs(work)
     with open(work / "survivors.txt", "w") as out:
         for name in survivors:
-            diff = subprocess.run([*MUTMUT, "show", name], cwd=work, capture_output=True, text=True).stdout
-            out.write(diff + "\n")
+            out.write(f"{name}: {status[name]}\n" + "".join(f"    {line}\n" for line in diffs.get(name, [])))
     total = len(status)
     score = 100.0 * killed / total if total else float("nan")
     print(f"{module}: {killed}/{total} killed ({score:.1f} %), {len(survivors)} not killed "
