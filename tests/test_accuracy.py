@@ -767,3 +767,35 @@ def test_edf_errors_in_full():
             edf_greenhall(0, 2, 1, 100, **kwargs)
         assert str(err.value) == message
     assert edf_greenhall(-4, 3, 4, 1001) > 0 and edf_greenhall(2, 2, 1, 100) > 0  # both ends of the range
+
+
+def test_noise_id_carries_the_largest_identified_type_to_sizes_too_large():
+    import dask.array as da
+
+    # white rate noise plus a slow random walk: white FM at m = 1, random-walk FM by m = 256; m = 1000 leaves
+    # 20 averages (< 30) and takes the type of the largest identified size, m = 256
+    rng = np.random.default_rng(3)
+    y = rng.standard_normal(20000) + 0.05 * np.cumsum(rng.standard_normal(20000))
+    for data in (y, da.from_array(y, chunks=6000)):
+        ident = noise_id(data, [1, 16, 256, 1000])
+        np.testing.assert_array_equal(ident.m, [1, 16, 256, 1000])
+        assert ident.identified.tolist() == [True, True, True, False]
+        assert ident.alpha[0] == 0 and ident.alpha[2] == -2 and ident.alpha[3] == ident.alpha[2]
+        assert np.isnan(ident.rho[3]) and np.isnan(ident.alpha_float[3]) and ident.d[3] == -1
+        assert np.all(np.isfinite(ident.rho[:3]))
+    # a triply integrated rate is limited to alpha = -2 on the dask route too
+    y3 = np.cumsum(np.cumsum(np.cumsum(rng.standard_normal(3000))))
+    assert noise_id(da.from_array(y3, chunks=1000), [1]).alpha.tolist() == [-2]
+    with pytest.raises(ValueError) as err:
+        noise_id(da.from_array(np.ones(100, complex)), [1])
+    assert str(err.value) == "y must be real rate data, got complex dtype complex128"
+
+
+def test_chi2_interval_of_a_zero_variance_and_its_fields():
+    # a constant record's AVAR is 0: its interval is [0, 0] (non-negative input is allowed), negative is refused
+    assert chi2_interval(0.0, 10.0) == Interval(0.0, 0.0, 10.0)
+    iv = chi2_interval(2.0, 10.0, 0.9)
+    assert isinstance(iv.edf, float) and iv.edf == 10.0 and iv.low < 2.0 < iv.high
+    with pytest.raises(ValueError) as err:
+        chi2_interval(-1.0, 10.0)
+    assert str(err.value) == "avar must be finite and non-negative"
