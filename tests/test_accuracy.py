@@ -789,6 +789,9 @@ def test_noise_id_carries_the_largest_identified_type_to_sizes_too_large():
     with pytest.raises(ValueError) as err:
         noise_id(da.from_array(np.ones(100, complex)), [1])
     assert str(err.value) == "y must be real rate data, got complex dtype complex128"
+    with pytest.raises(ValueError) as err:
+        noise_id(da.from_array(np.ones(100)), [1])
+    assert str(err.value) == "noise_id: axis 0, m = 1: series is constant: its noise type is undefined"
 
 
 def test_chi2_interval_of_a_zero_variance_and_its_fields():
