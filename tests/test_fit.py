@@ -350,13 +350,28 @@ def test_minimum_method_reads_b_at_the_curves_lowest_point():
     interval = chi2_interval(res.avar[i], edf, 0.683)
     assert (b.low, b.high) == pytest.approx((math.sqrt(interval.low) / BI_FACTOR,
                                              math.sqrt(interval.high) / BI_FACTOR), rel=1e-12)
-    for other in ("Q", "N", "K", "R"):
-        assert math.isnan(getattr(fit, other))
-        assert fit.terms[other].note == "not read: the minimum read-off gives B only"
+    for other, unit in (("Q", "deg/s*s"), ("N", "deg/s/sqrt(Hz)"), ("K", "deg/s/sqrt(s)"), ("R", "deg/s/s")):
+        t = fit.terms[other]
+        assert all(math.isnan(x) for x in (t.value, t.low, t.high, *t.tau_range)) and t.unit == unit
+        assert t.note == "not read: the minimum read-off gives B only"
     assert (fit.method, fit.active, fit.covariance, fit.dof) == ("minimum", ("B",), "none", 0)
+    assert math.isnan(fit.chi2) and fit.coef_cov.shape == (0, 0)
+    assert fit.notes == fit_noise(res, "slopes", unit="deg/s").notes[:len(fit.notes)]
     np.testing.assert_array_equal(fit.model_avar, fit.predict(res.tau))
     # a flat curve (B alone): the read-off is B itself
     assert fit_noise(model_curve(n, fs, None, B=4e-3), "minimum").B == pytest.approx(4e-3, rel=1e-12)
     with pytest.raises(ValueError) as err:
         fit_noise(res, "minimum", terms=("N", "K"))
     assert str(err.value) == "method 'minimum' reads only the bias instability: terms must include 'B'"
+
+
+def test_gauss_markov_time_of_a_noise_free_curve_to_the_optimiser_tolerance():
+    # the profiled correlation time is refined by a bounded search to 1e-4 in ln T: on the exact curve of
+    # white noise plus a Gauss-Markov term it is the truth to that tolerance, and so is its sigma
+    res = model_curve(2**18, 100.0, 100.0, N=2e-3, gm_sigma=0.02, gm_tau=5.0)
+    fit = fit_noise(res, terms=("N",), gauss_markov=True, tau_range=None)
+    assert fit.terms["GM_tau"].value == pytest.approx(5.0, rel=2e-4)
+    assert fit.terms["GM_sigma"].value == pytest.approx(0.02, rel=2e-4)
+    assert fit.N == pytest.approx(2e-3, rel=1e-6)
+    t_c = fit.terms["GM_tau"]
+    assert t_c.low < 5.0 < t_c.high and t_c.unit == "s"

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from imuavar import allan_variance
+from imuavar.avar import AllanResult
 from imuavar import fit as _fit
 from imuavar.fit._auto import fit_real
 from imuavar.fit._readoff import contradictions, curve_minimum, robust_slopes
@@ -152,6 +153,10 @@ def test_loglog_slope_range_is_inclusive_and_needs_two_points():
     assert loglog_slope(tau, adev, tau_max=tau[3]) == pytest.approx(-1.0, abs=1e-12)
     assert loglog_slope(tau, adev, tau_min=tau[3]) == pytest.approx(0.5, abs=1e-12)
     assert loglog_slope(tau, adev, tau[1], tau[3]) == pytest.approx(-1.0, abs=1e-12)
+    # both ends inclusive: two points are enough, and both bounds apply together
+    assert loglog_slope(tau, adev, tau[2], tau[3]) == pytest.approx(-1.0, abs=1e-12)
+    assert loglog_slope(tau, adev, tau[3], tau[4]) == pytest.approx(0.5, abs=1e-12)
+    assert loglog_slope(tau, adev, tau[3], tau[6]) == pytest.approx(0.5, abs=1e-12)
     with pytest.raises(ValueError) as err:
         loglog_slope(tau, adev, tau_min=tau[6])
     assert str(err.value) == f"fewer than 2 points with {tau[6]} <= tau <= None s to fit a slope to"
@@ -223,3 +228,26 @@ def test_contradictions_factor_is_exclusive_and_needs_positive_values():
     assert contradictions({"N": 1.0}, {"N": 3.5}, factor=4.0) == []
     assert contradictions({"N": 0.0, "B": 1.0}, {"N": 1.0}) == []  # B has no read-off
     assert contradictions({"N": 1.0}, {"N": 0.0}) == [] and contradictions({"N": 1.0}, {"N": math.inf}) == []
+    # the ratio either way, for values on both sides of 1
+    assert contradictions({"N": 0.5, "B": 0.2, "K": 3.0}, {"N": 0.2, "B": 0.5, "K": 1.0}) == ["N", "B", "K"]
+
+
+def test_slopes_method_terms_carry_the_curves_unit():
+    tau, avar = _pieces([-0.5] * 4 + [-0.05, 0.05] + [0.5] * 3)
+    res = AllanResult(tau=tau, m=np.round(tau * 100).astype(np.int64), avar=avar,
+                      n_terms=np.full(tau.size, 10**6), method="overlapping", fs=100.0, n_samples=2**24,
+                      overlapping=True, grid="octave")
+    fit = _fit.fit_noise(res, "slopes", unit="deg/s", tau_range=None)
+    assert [fit.terms[t].unit for t in ("N", "B", "K")] == ["deg/s/sqrt(Hz)", "deg/s", "deg/s/sqrt(s)"]
+    assert fit.N == pytest.approx(_line_value(tau, avar, np.arange(0, 5), -0.5, 1.0), rel=1e-12)
+
+
+def test_gauss_markov_weights_time_is_rounded_to_whole_steps_per_decade():
+    from imuavar.fit._wls import GM_WEIGHT_STEPS_PER_DECADE as steps_per_decade
+    from imuavar.fit._wls import _weights_gm_tau
+
+    for t_c in np.geomspace(0.013, 870.0, 37):
+        rounded = _weights_gm_tau(float(t_c))
+        steps = math.log10(rounded) * steps_per_decade
+        assert steps == pytest.approx(round(steps), abs=1e-9)
+        assert abs(math.log10(rounded / t_c)) <= 0.5 / steps_per_decade + 1e-12  # within half a step
