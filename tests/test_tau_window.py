@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from imuavar import allan_variance
-from imuavar.avar import AllanResult
 from imuavar import fit as _fit
+from imuavar.avar import AllanResult
 from imuavar.fit._auto import fit_real
 from imuavar.fit._readoff import contradictions, curve_minimum, robust_slopes
 from imuavar.fit._slopes import _fit_slopes
