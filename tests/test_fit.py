@@ -375,3 +375,15 @@ def test_gauss_markov_time_of_a_noise_free_curve_to_the_optimiser_tolerance():
     assert fit.N == pytest.approx(2e-3, rel=1e-6)
     t_c = fit.terms["GM_tau"]
     assert t_c.low < 5.0 < t_c.high and t_c.unit == "s"
+
+
+def test_model_weights_with_flicker_are_the_estimators_long_range_covariance():
+    # the flicker term's covariance reaches far in lag (the kernel's long-range sums): the fit's coefficient
+    # covariance is the GLS one, (X' C**-1 X)**-1, with C the covariance of the AVAR estimates at the truth
+    n, fs, N, B = 2**16, 100.0, 7e-3, 4e-3
+    res = model_curve(n, fs, fs, N=N, B=B)
+    fit = fit_noise(res, terms=("N", "B"), tau_range=None)
+    assert fit.N == pytest.approx(N, rel=1e-6) and fit.B == pytest.approx(B, rel=1e-6)
+    x = np.column_stack([avar_model(res.tau, fs=fs, N=1.0), avar_model(res.tau, fs=fs, B=1.0)])
+    cov = avar_covariance(res.m, n, fs, N=N, B=B)
+    np.testing.assert_allclose(fit.coef_cov, np.linalg.inv(x.T @ np.linalg.solve(cov, x)), rtol=1e-6, atol=0)

@@ -169,6 +169,18 @@ def test_curve_minimum_rules():
     # ... else the lowest such point, else the lowest of all
     assert curve_minimum(np.array([4.0, 3.0, 2.0, 1.0]), np.array([100, 100, 100, 2.0])) == 2
     assert curve_minimum(np.array([4.0, 2.0, 1.0, 1.5, 0.1]), np.full(5, 2.0)) == 4
+    ok = np.full(5, 100.0)
+    # a turning point, not the lowest point: the curve falling again at its last point is not the floor
+    assert curve_minimum(np.array([4.0, 1.0, 2.0, 0.5]), ok[:4]) == 1
+    # the first and last points are never turning points (they have one neighbour)
+    assert curve_minimum(np.array([1.0, 2.0, 1.5, 3.0, 5.0]), ok) == 2
+    assert curve_minimum(np.array([0.3, 0.5, 0.8, 0.6, 0.7]), ok) == 3
+    # a turning point needs both neighbours precise, and its own two neighbours compared
+    assert curve_minimum(np.array([3.0, 0.4, 2.0, 0.5, 0.6]), np.array([2, 100, 100, 100, 100.0])) == 3
+    assert curve_minimum(np.array([3.0, 2.0, 0.4, 2.0, 0.3]), np.array([100, 100, 100, 2, 100.0])) == 4
+    assert curve_minimum(np.array([1.0, 0.5, 0.8, 0.9, 0.2]), np.array([100, 100, 100, 100, 2.0])) == 1
+    # strictly lower than both neighbours: a plateau of equal points is no turning point
+    assert curve_minimum(np.array([2.0, 1.0, 1.0, 2.0]), ok[:4]) == 1
 
 
 def test_readoff_regions_values_and_intervals():
@@ -189,7 +201,9 @@ def test_readoff_regions_values_and_intervals():
     i_min = 11  # the floor's turning point
     assert b.value == pytest.approx(math.sqrt(avar[i_min]) / _fit.BI_FACTOR, rel=1e-12)
     assert b.tau_range == (tau[i_min - 1], tau[i_min + 1])
-    assert b.low == pytest.approx(b.value * math.exp(-math.sqrt(1 / 400)), rel=1e-12)
+    assert (b.low, b.high) == pytest.approx((b.value * math.exp(-math.sqrt(1 / 400)),
+                                             b.value * math.exp(math.sqrt(1 / 400))), rel=1e-12)
+    assert b.note == f"curve minimum at tau = {tau[i_min]:.3g} s"
     assert k.tau_range == (tau[15], tau[18]) and r.tau_range == (tau[14], tau[15])
     assert k.value == pytest.approx(_line_value(tau, avar, np.arange(15, 19), 0.5, 3.0), rel=1e-12)
     assert r.value == pytest.approx(_line_value(tau, avar, np.arange(14, 16), 1.0, math.sqrt(2)), rel=1e-12)
@@ -199,13 +213,57 @@ def test_readoff_regions_values_and_intervals():
     tau, avar = _pieces([-0.5] * 2 + [0.0] + [-0.5] * 2 + [0.0] * 2 + [0.5] * 2)
     (n,), _ = robust_slopes(tau, avar, np.full(tau.size, 200.0), None, 0.125, ["N"], _fit.Term)
     assert n.tau_range == (tau[0], tau[2])
+    # a run of exactly 3 segments is long enough
+    tau, avar = _pieces([-0.5] * 3 + [0.0] + [-0.5] * 4 + [-0.05, 0.05] + [0.5] * 2)
+    (n,), _ = robust_slopes(tau, avar, np.full(tau.size, 200.0), None, 0.125, ["N"], _fit.Term)
+    assert n.tau_range == (tau[0], tau[3])
+    # K from the longest +1/2 run after the minimum, not the later one
+    tau, avar = _pieces([-0.5] * 3 + [-0.05, 0.05] + [0.5] * 3 + [1.0] + [0.5] * 2)
+    (k,), _ = robust_slopes(tau, avar, np.full(tau.size, 200.0), None, 0.125, ["K"], _fit.Term)
+    assert k.tau_range == (tau[5], tau[8])
+
+
+def test_readoff_b_where_the_curve_turns_or_flattens_at_either_end():
+    edf = 200.0
+    # a V: no flat neighbour, but the curve turns there (at the second point, and at the last but one)
+    for slopes, i_min in (([-0.5] + [0.5] * 4, 1), ([-0.5] * 4 + [0.5], 4)):
+        tau, avar = _pieces(slopes)
+        (b,), notes = robust_slopes(tau, avar, np.full(tau.size, edf), None, 0.125, ["B"], _fit.Term)
+        assert b.value == pytest.approx(math.sqrt(avar[i_min]) / _fit.BI_FACTOR, rel=1e-12) and notes == []
+        assert b.tau_range == (tau[i_min - 1], tau[i_min + 1])
+    # still falling at the end, but the last segment is flat: the floor is the last point
+    tau, avar = _pieces([-0.5] * 4 + [-0.05])
+    (b,), _ = robust_slopes(tau, avar, np.full(tau.size, edf), None, 0.125, ["B"], _fit.Term)
+    assert b.value == pytest.approx(math.sqrt(avar[-1]) / _fit.BI_FACTOR, rel=1e-12)
+    assert b.tau_range == (tau[-2], tau[-1])
+    # rising from the start, the first segment flat: the floor is the first point
+    tau, avar = _pieces([0.05] + [0.5] * 4)
+    (b,), _ = robust_slopes(tau, avar, np.full(tau.size, edf), None, 0.125, ["B"], _fit.Term)
+    assert b.value == pytest.approx(math.sqrt(avar[0]) / _fit.BI_FACTOR, rel=1e-12)
+    assert b.tau_range == (tau[0], tau[1])
+
+
+def test_readoff_runs_are_cut_at_the_minimum():
+    # the last two points are imprecise, so the floor is the lowest precise point, 3, where a -1/2 run starts:
+    # white noise is read before the minimum only
+    tau, avar = _pieces([-1.0] * 3 + [-0.5] * 2)
+    edf = np.array([200, 200, 200, 200, 2, 2.0])
+    (n,), notes = robust_slopes(tau, avar, edf, None, 0.125, ["N"], _fit.Term)
+    assert math.isnan(n.value) and notes == [f"N: {n.note}"]
+    # rising into the floor from imprecise points: a +1/2 run ending at the minimum is not after it
+    tau, avar = _pieces([0.5] * 2 + [1.0] * 2)
+    edf = np.array([2, 2, 200, 200, 200.0])
+    (k, r), _ = robust_slopes(tau, avar, edf, None, 0.125, ["K", "R"], _fit.Term)
+    assert math.isnan(k.value) and r.tau_range == (tau[2], tau[4])
 
 
 def test_readoff_says_why_a_term_is_not_read():
     # a -1 run starting at the fourth point is not quantization; a curve still falling at its end has no floor
     tau, avar = _pieces([-0.5] * 3 + [-1.0] * 3 + [-0.5] * 2)
-    terms, notes = robust_slopes(tau, avar, np.full(tau.size, 200.0), None, 0.125, ["Q", "B", "K"], _fit.Term)
+    terms, notes = robust_slopes(tau, avar, np.full(tau.size, 200.0), "deg/s", 0.125, ["Q", "B", "K"], _fit.Term)
     q, b, k = terms
+    assert [t.name for t in terms] == ["Q", "B", "K"]
+    assert [t.unit for t in terms] == ["deg/s*s", "deg/s", "deg/s/sqrt(s)"]
     assert math.isnan(q.value) and q.note == ("no ADEV slope of -1 +- 0.125 starting within the first 3 cluster "
                                               "sizes (where quantization noise would show)")
     assert math.isnan(b.value) and b.note == (
@@ -240,6 +298,34 @@ def test_slopes_method_terms_carry_the_curves_unit():
     fit = _fit.fit_noise(res, "slopes", unit="deg/s", tau_range=None)
     assert [fit.terms[t].unit for t in ("N", "B", "K")] == ["deg/s/sqrt(Hz)", "deg/s", "deg/s/sqrt(s)"]
     assert fit.N == pytest.approx(_line_value(tau, avar, np.arange(0, 5), -0.5, 1.0), rel=1e-12)
+    assert (fit.method, fit.active, fit.covariance, fit.dof) == ("slopes", ("N", "B", "K"), "none", 0)
+    assert math.isnan(fit.chi2) and fit.coef_cov.shape == (0, 0)
+    np.testing.assert_array_equal(fit.model_avar, fit.predict(tau))
+    # two points are enough for a slope, one is not
+    two = _fit.fit_noise(AllanResult(tau=tau[:2], m=res.m[:2], avar=avar[:2], n_terms=res.n_terms[:2],
+                                     method="overlapping", fs=100.0, n_samples=2**24, overlapping=True,
+                                     grid="octave"), "slopes", tau_range=None)
+    assert two.N == pytest.approx(_line_value(tau, avar, np.arange(0, 2), -0.5, 1.0), rel=1e-12)
+    with pytest.raises(ValueError) as err:
+        _fit.fit_noise(AllanResult(tau=tau[:1], m=res.m[:1], avar=avar[:1], n_terms=res.n_terms[:1],
+                                   method="overlapping", fs=100.0, n_samples=2**24, overlapping=True,
+                                   grid="octave"), "slopes", tau_range=None)
+    assert str(err.value) == "the curve has 1 point; the slope method needs at least 2"
+
+
+def test_slopes_method_a_collapsing_last_point_is_not_the_floor():
+    # the last point of a short record falls steeply (ADEV slope -3): its noise type alone would claim white
+    # phase noise's large EDF, but it has only n / m = 2 clusters, so it is no precise point and the floor stays
+    n = 2**14
+    m = 2 ** np.arange(14)
+    tau = m / 100.0
+    slopes = [-0.5] * 8 + [-0.05, 0.05] + [0.5] * 2 + [-3.0]
+    log_adev = math.log(0.35) + np.concatenate(([0.0], np.cumsum(np.array(slopes) * math.log(2.0))))
+    avar = np.exp(2 * log_adev)
+    res = AllanResult(tau=tau, m=m, avar=avar, n_terms=n - 2 * m + 1, method="overlapping", fs=100.0, n_samples=n,
+                      overlapping=True, grid="octave")
+    fit = _fit.fit_noise(res, "slopes", tau_range=None)
+    assert fit.B == pytest.approx(math.sqrt(avar[9]) / _fit.BI_FACTOR, rel=1e-12)
 
 
 def test_gauss_markov_weights_time_is_rounded_to_whole_steps_per_decade():
