@@ -387,3 +387,38 @@ def test_model_weights_with_flicker_are_the_estimators_long_range_covariance():
     x = np.column_stack([avar_model(res.tau, fs=fs, N=1.0), avar_model(res.tau, fs=fs, B=1.0)])
     cov = avar_covariance(res.m, n, fs, N=N, B=B)
     np.testing.assert_allclose(fit.coef_cov, np.linalg.inv(x.T @ np.linalg.solve(cov, x)), rtol=1e-6, atol=0)
+
+
+def test_wls_on_the_whole_curve_drops_and_flags_terms_the_data_do_not_support():
+    # tau_range=None: the generalised least squares of fit/_wls.py on every point (the default "auto" window
+    # fits in fit/_window.py). An exact N + B curve: N and B recovered, Q, K and R put at 0 by the
+    # non-negative fit, dropped with a 68 % upper bound each
+    res = model_curve(2**16, 100.0, 100.0, N=7e-3, B=4e-3)
+    fit = fit_noise(res, tau_range=None)
+    assert fit.active == ("N", "B") and fit.window.chosen == "whole curve"
+    assert fit.N == pytest.approx(7e-3, rel=1e-9) and fit.B == pytest.approx(4e-3, rel=1e-9)
+    for name in ("N", "B"):
+        t = fit.terms[name]
+        assert t.low < t.value < t.high and t.tau_range[0] <= t.tau_range[1]
+    notes = []
+    for name in ("Q", "K", "R"):
+        t = fit.terms[name]
+        assert math.isnan(t.value) and t.low == 0.0 and 0 < t.high < math.inf
+        assert t.note == ("dropped: the best non-negative fit puts it at 0 (the data do not support it); "
+                          f"[low, high] = [0, 68 % upper bound {t.high:.4g}]")
+        notes.append(f"{name}: {t.note}")
+    assert fit.notes == tuple(notes)
+    # a rate random walk far below the others: kept but flagged at min_z = 0, dropped at min_z = 3
+    res = model_curve(2**16, 100.0, 100.0, N=7e-3, B=4e-3, K=3e-6)
+    kept = fit_noise(res, tau_range=None, terms=("N", "B", "K"))
+    k = kept.terms["K"]
+    assert kept.active == ("N", "B", "K") and k.value == pytest.approx(3e-6, rel=1e-6)
+    assert math.isnan(k.tau_range[0]) and k.low <= k.value <= k.high
+    z = (k.value**2) / math.sqrt(kept.coef_cov[2, 2])
+    assert k.note == (f"contributes < 20 % of the AVAR at every tau; not resolved at 2 standard errors (squared "
+                      f"coefficient {z:.2f} se from 0)")
+    dropped = fit_noise(res, tau_range=None, terms=("N", "B", "K"), min_z=3.0)
+    k = dropped.terms["K"]
+    assert dropped.active == ("N", "B") and math.isnan(k.value) and k.low == 0.0
+    assert k.note == (f"dropped: not resolved, its squared coefficient is {z:.2f} standard errors from 0 (< min_z = "
+                      f"3); [low, high] = [0, 68 % upper bound {k.high:.4g}]")
