@@ -422,3 +422,16 @@ def test_wls_on_the_whole_curve_drops_and_flags_terms_the_data_do_not_support():
     assert dropped.active == ("N", "B") and math.isnan(k.value) and k.low == 0.0
     assert k.note == (f"dropped: not resolved, its squared coefficient is {z:.2f} standard errors from 0 (< min_z = "
                       f"3); [low, high] = [0, 68 % upper bound {k.high:.4g}]")
+
+
+def test_wls_on_the_whole_curve_drops_an_unsupported_gauss_markov_term_with_its_time():
+    res = model_curve(2**16, 100.0, 100.0, N=7e-3, B=4e-3)
+    fit = fit_noise(res, tau_range=None, terms=("N", "B"), gauss_markov=True, unit="deg/s")
+    sigma, t_c = fit.terms["GM_sigma"], fit.terms["GM_tau"]
+    assert fit.active == ("N", "B") and fit.N == pytest.approx(7e-3, rel=1e-9)
+    assert math.isnan(sigma.value) and sigma.low == 0.0 and 0 < sigma.high < math.inf and sigma.unit == "deg/s"
+    assert sigma.note == ("dropped: the best non-negative fit puts it at 0 (the data do not support it); "
+                          f"[low, high] = [0, 68 % upper bound {sigma.high:.4g}]")
+    assert all(math.isnan(x) for x in (t_c.value, t_c.low, t_c.high, *t_c.tau_range))
+    assert (t_c.unit, t_c.note) == ("s", sigma.note)
+    assert fit.notes == (f"GM_sigma: {sigma.note}",)
