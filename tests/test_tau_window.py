@@ -337,3 +337,13 @@ def test_gauss_markov_weights_time_is_rounded_to_whole_steps_per_decade():
         steps = math.log10(rounded) * steps_per_decade
         assert steps == pytest.approx(round(steps), abs=1e-9)
         assert abs(math.log10(rounded / t_c)) <= 0.5 / steps_per_decade + 1e-12  # within half a step
+
+
+def test_readoff_no_floor_above_lower_imprecise_points():
+    # the lowest precise point (the second) sits above an imprecise first point and below a rising curve:
+    # neither flat nor a turning point, so there is no bias-instability floor
+    tau = 0.01 * 2.0 ** np.arange(4)
+    avar = np.array([0.1, 1.0, 4.0, 16.0])
+    (b,), notes = robust_slopes(tau, avar, np.array([2, 200, 200, 200.0]), None, 0.125, ["B"], _fit.Term)
+    assert math.isnan(b.value) and b.note.endswith("and the curve does not turn there: no bias-instability floor")
+    assert notes == [f"B: {b.note}"]
