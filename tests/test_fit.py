@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+import scipy.stats
 
 from imuavar import allan_variance, edf_greenhall, fit_noise
 from imuavar.avar import AllanResult, cluster_sizes, n_terms
@@ -375,6 +376,11 @@ def test_gauss_markov_time_of_a_noise_free_curve_to_the_optimiser_tolerance():
     assert fit.N == pytest.approx(2e-3, rel=1e-6)
     t_c = fit.terms["GM_tau"]
     assert t_c.low < 5.0 < t_c.high and t_c.unit == "s"
+    assert t_c.note == "interval where the profiled chi**2 rises by 1; GM_sigma's is conditional on it"
+    assert t_c.tau_range == fit.terms["GM_sigma"].tau_range
+    # the parameters: N, GM_sigma and its correlation time
+    assert (fit.method, fit.active, fit.dof) == ("wls", ("N", "GM"), res.tau.size - 3)
+    np.testing.assert_allclose(fit.model_avar, res.avar, rtol=1e-6)
 
 
 def test_model_weights_with_flicker_are_the_estimators_long_range_covariance():
@@ -395,7 +401,9 @@ def test_wls_on_the_whole_curve_drops_and_flags_terms_the_data_do_not_support():
     # non-negative fit, dropped with a 68 % upper bound each
     res = model_curve(2**16, 100.0, 100.0, N=7e-3, B=4e-3)
     fit = fit_noise(res, tau_range=None)
-    assert fit.active == ("N", "B") and fit.window.chosen == "whole curve"
+    assert fit.active == ("N", "B") and fit.window.chosen == "whole curve" and fit.dof == res.tau.size - 2
+    assert fit.method == "wls" and fit.covariance == "model"
+    np.testing.assert_allclose(fit.model_avar, res.avar, rtol=1e-9)
     assert fit.N == pytest.approx(7e-3, rel=1e-9) and fit.B == pytest.approx(4e-3, rel=1e-9)
     for name in ("N", "B"):
         t = fit.terms[name]
@@ -435,3 +443,21 @@ def test_wls_on_the_whole_curve_drops_an_unsupported_gauss_markov_term_with_its_
     assert all(math.isnan(x) for x in (t_c.value, t_c.low, t_c.high, *t_c.tau_range))
     assert (t_c.unit, t_c.note) == ("s", sigma.note)
     assert fit.notes == (f"GM_sigma: {sigma.note}",)
+
+
+def test_wls_on_the_whole_curve_too_few_points_and_a_misfit():
+    res = model_curve(2**16, 100.0, 100.0, N=7e-3, B=4e-3)
+    three = curve(res.avar[:3], 2**16, 100.0, res.m[:3])
+    for kwargs, model in (({"terms": ("N", "B"), "gauss_markov": True}, "N, B, GM and its correlation time"),
+                          ({"terms": ("N", "B", "K", "R")}, "N, B, K, R")):
+        with pytest.raises(ValueError) as err:
+            fit_noise(three, tau_range=None, **kwargs)
+        assert str(err.value) == (f"the curve has 3 points, fewer than the 4 parameters of the model ({model}); "
+                                  "use more cluster sizes or fewer terms")
+    # a curve the model cannot describe: the misfit is said, with its chi-squared test
+    wavy = curve(res.avar * (1 + 0.5 * np.sin(np.arange(res.m.size))), 2**16, 100.0, res.m)
+    fit = fit_noise(wavy, tau_range=None, terms=("N", "B"))
+    p = scipy.stats.chi2.sf(fit.chi2, fit.dof)
+    assert fit.dof == res.m.size - 2 and p < 1e-3
+    assert fit.notes == (f"model misfit: chi2 = {fit.chi2:.1f} for {fit.dof} degrees of freedom (p = {p:.1e}); the "
+                         "intervals assume the model is right and are not inflated",)
