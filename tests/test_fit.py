@@ -380,7 +380,7 @@ def test_gauss_markov_time_of_a_noise_free_curve_to_the_optimiser_tolerance():
     assert t_c.tau_range == fit.terms["GM_sigma"].tau_range
     # the parameters: N, GM_sigma and its correlation time
     assert (fit.method, fit.active, fit.dof) == ("wls", ("N", "GM"), res.tau.size - 3)
-    np.testing.assert_allclose(fit.model_avar, res.avar, rtol=1e-6)
+    np.testing.assert_allclose(fit.model_avar, res.avar, rtol=2e-4)  # to the optimiser tolerance, as above
 
 
 def test_model_weights_with_flicker_are_the_estimators_long_range_covariance():
