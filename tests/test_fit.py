@@ -461,3 +461,17 @@ def test_wls_on_the_whole_curve_too_few_points_and_a_misfit():
     assert fit.dof == res.m.size - 2 and p < 1e-3
     assert fit.notes == (f"model misfit: chi2 = {fit.chi2:.1f} for {fit.dof} degrees of freedom (p = {p:.1e}); the "
                          "intervals assume the model is right and are not inflated",)
+
+
+def test_wls_weights_of_white_noise_and_a_ramp_are_the_covariance_plus_the_ramps_random_walk_variance():
+    # fit/_wls.py: the weights are the estimators' covariance at the model (which has the ramp's cross term
+    # 4 mu_i mu_j Cov(d_i, d_j) with the white noise) plus, for the ramp's own AVAR, the variance of a
+    # random-walk-FM point of the same size; the coefficient covariance is then (X' C**-1 X)**-1
+    n, fs, N, R = 2**16, 100.0, 7e-3, 1e-3
+    res = model_curve(n, fs, fs, N=N, R=R)
+    fit = fit_noise(res, terms=("N", "R"), tau_range=None)
+    assert fit.N == pytest.approx(N, rel=1e-9) and fit.R == pytest.approx(R, rel=1e-9)
+    ramp = R**2 * res.tau**2 / 2
+    cov = avar_covariance(res.m, n, fs, N=N, R=R) + np.diag(2 * ramp**2 / _edf_points(-2, res.m, n))
+    x = np.column_stack([avar_model(res.tau, fs=fs, N=1.0), avar_model(res.tau, fs=fs, R=1.0)])
+    np.testing.assert_allclose(fit.coef_cov, np.linalg.inv(x.T @ np.linalg.solve(cov, x)), rtol=1e-6, atol=0)
