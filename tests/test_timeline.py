@@ -339,13 +339,19 @@ def _stamps_with_a_step(n, at, shift, burst=(), fs=100.0):
 # exact. Rise: 3 missing after sample 1504; 1505 is 0.6 periods late, 1506 six, then the burst is released
 # (largest interval 1505 -> 1506, not the first of the stretch). Fall: 2 rows repeated from 1501 on, the first
 # three late by 0.9 to 1.8 periods (the most negative interval 1503 -> 1504, the last of the stretch).
-@pytest.mark.parametrize("at, shift, burst, expected", [
-    (1505, 3, [3.6, 9.0, 8.1, 7.2, 6.3, 5.4, 4.5, 3.6], (1506, 3)),
-    (1501, -2, [0.9, 1.8, 0.7, -1.6], (1504, -2)),
-    (1501, -2, [0.9, 3.8, 2.9, 2.0, 1.1, -1.6], (1506, -2)),
+# With `late`, one stamp near the stretch is that many periods late (an outlier, whose return to the line is a
+# larger interval than the step's but outside the stretch).
+@pytest.mark.parametrize("at, shift, burst, late, expected", [
+    (1505, 3, [3.6, 9.0, 8.1, 7.2, 6.3, 5.4, 4.5, 3.6], {}, (1506, 3)),
+    (1505, 3, [3.6, 9.0, 8.1, 7.2, 6.3, 5.4, 4.5, 3.6], {1515: 4.0}, (1506, 3)),
+    (1501, -2, [0.9, 1.8, 0.7, -1.6], {}, (1504, -2)),
+    (1501, -2, [0.9, 1.8, 0.7, -1.6], {1498: 3.0}, (1504, -2)),
+    (1501, -2, [0.9, 3.8, 2.9, 2.0, 1.1, -1.6], {}, (1506, -2)),
 ])
-def test_a_step_hidden_in_a_burst_is_placed_at_the_stretch_largest_interval(at, shift, burst, expected):
+def test_a_step_hidden_in_a_burst_is_placed_at_the_stretch_largest_interval(at, shift, burst, late, expected):
     t = _stamps_with_a_step(3000, at, shift, burst)
+    for k, periods in late.items():
+        t[k] += periods / 100.0
     tl = analyze(t, unit="s")
     assert [(g.index, g.missing) for g in tl.gaps] == [expected]
     index = expected[0]
