@@ -14,6 +14,10 @@ survivor's diff). The survivors' explanations live in ``tests/MUTATION.md``.
 from __future__ import annotations
 
 import argparse
+import ast
+import difflib
+import json
+import os
 import re
 import shutil
 import subprocess
@@ -29,12 +33,24 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
     "units": (["src/imuavar/units.py"], ["tests/test_units.py"]),
     # the gap and step search behind the timeline lives in _envelope.py
     "timeline": (["src/imuavar/timeline.py", "src/imuavar/_envelope.py"], ["tests/test_timeline.py"]),
-    "accuracy": (["src/imuavar/accuracy/*.py"], ["tests/test_accuracy.py", "tests/test_properties.py"]),
+    "accuracy": (["src/imuavar/accuracy/*.py"], ["tests/test_accuracy.py", "tests/test_covariance_kernel.py",
+                                                 "tests/test_deviation_accuracy.py"]),
     "allm": (["src/imuavar/_allm.py"], ["tests/test_allm.py", "tests/test_properties.py"]),
     "avar": (["src/imuavar/avar.py"], ["tests/test_avar.py", "tests/test_avar_segments.py",
                                        "tests/test_properties.py"]),
-    # only the weights and the slope fitter: the rest of fit/ is being reworked (branch realfit)
-    "fit": (["src/imuavar/fit/_wls.py", "src/imuavar/fit/_slopes.py"], ["tests/test_fit.py"]),
+    # the fit modules that hold formulas and decisions: the weights and the least squares, the slope read-off and
+    # its regions, the minimum read-off; test_tau_window.py exercises the read-off regions on real-looking
+    # curves. Left out, as each surviving mutant would run them: test_fit.py's 60 s random-curve sweep and its
+    # result-container test (3 s, of _results.py, which is not mutated here)
+    "fit": (["src/imuavar/fit/_wls.py", "src/imuavar/fit/_slopes.py", "src/imuavar/fit/_readoff.py",
+             "src/imuavar/fit/_minimum.py"],
+            ["tests/test_fit.py", "tests/test_tau_window.py",
+             "--deselect", "tests/test_fit.py::test_coefficients_never_negative_on_random_curves",
+             "--deselect", "tests/test_fit.py::test_multi_axis_container_and_frames"]),
+    # the automatic tau window (spectral lines, filter term, Gauss-Markov test, misfit rule)
+    "fit_window": (["src/imuavar/fit/_window.py", "src/imuavar/fit/_auto.py"],
+                   ["tests/test_tau_window.py", "tests/test_fit.py",
+                    "--deselect", "tests/test_fit.py::test_coefficients_never_negative_on_random_curves"]),
 }
 
 
@@ -70,6 +86,16 @@ def prepare(module: str, fresh: bool) -> Path:
     return work
 
 
+def _plugin_env() -> dict[str, str]:
+    """The environment of a mutmut run: `mutate_fresh_caches` loaded into every pytest session (the children
+    forked per mutant must not inherit the main process's caches). Given as PYTEST_PLUGINS, not in
+    ``[tool.mutmut]``, so that the cached verdicts of earlier runs stay valid."""
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(REPO / "scripts"), env.get("PYTHONPATH", "")]))
+    env["PYTEST_PLUGINS"] = ",".join(filter(None, ["mutate_fresh_caches", env.get("PYTEST_PLUGINS", "")]))
+    return env
+
+
 def results(work: Path) -> dict[str, str]:
     """mutant name -> status, from ``mutmut results --all true``."""
     out = subprocess.run([*MUTMUT, "results", "--all", "true"], cwd=work, capture_output=True, text=True,
@@ -82,14 +108,43 @@ def results(work: Path) -> dict[str, str]:
     return found
 
 
+def mutant_diffs(work: Path) -> dict[str, list[str]]:
+    """mutant name -> its changed lines ("-old", "+new"), read from the mutated sources in ``mutants/`` (each
+    mutant is a copy of its function named ``<function>__mutmut_<k>`` beside ``<function>__mutmut_orig``);
+    ``mutmut show`` gives the same, one process (about a second) per mutant."""
+    diffs: dict[str, list[str]] = {}
+    for meta in (work / "mutants" / "src").rglob("*.py.meta"):
+        source = meta.with_suffix("")
+        lines = source.read_text().splitlines()
+        functions = {node.name: lines[node.lineno - 1: node.end_lineno]
+                     for node in ast.walk(ast.parse("\n".join(lines)))
+                     if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef)}
+        module = ".".join(source.relative_to(work / "mutants" / "src").with_suffix("").parts)
+        for name in json.loads(meta.read_text())["exit_code_by_key"]:
+            local = name[len(module) + 1:]
+            original = functions.get(local.rsplit("__mutmut_", 1)[0] + "__mutmut_orig")
+            mutant = functions.get(local)
+            if original is None or mutant is None:
+                continue
+            # the def lines differ by the names; compare them with the names taken out
+            suffix = "__mutmut_" + local.rsplit("__mutmut_", 1)[1]
+            head = [original[0].replace("__mutmut_orig", ""), mutant[0].replace(suffix, "")]
+            changed = [] if head[0] == head[1] else ["-" + head[0].strip(), "+" + head[1].strip()]
+            changed += [line[0] + line[1:].strip()
+                        for line in difflib.unified_diff(original[1:], mutant[1:], lineterm="", n=0)
+                        if line[:1] in "+-" and not line.startswith(("---", "+++"))]
+            diffs[name] = changed
+    return diffs
+
+
 def report(module: str, work: Path) -> tuple[int, int, list[str]]:
     status = results(work)
     killed = sum(1 for s in status.values() if s in ("killed", "timeout"))
     survivors = sorted(name for name, s in status.items() if s not in ("killed", "timeout"))
+    diffs = mutant_diffs(work)
     with open(work / "survivors.txt", "w") as out:
         for name in survivors:
-            diff = subprocess.run([*MUTMUT, "show", name], cwd=work, capture_output=True, text=True).stdout
-            out.write(diff + "\n")
+            out.write(f"{name}: {status[name]}\n" + "".join(f"    {line}\n" for line in diffs.get(name, [])))
     total = len(status)
     score = 100.0 * killed / total if total else float("nan")
     print(f"{module}: {killed}/{total} killed ({score:.1f} %), {len(survivors)} not killed "
@@ -126,7 +181,7 @@ def main(argv: list[str] | None = None) -> int:
             else:
                 with open(work / "mutmut.log", "w") as log:  # mutmut's progress spinner, kept out of the console
                     run = subprocess.run([*MUTMUT, "run", "--max-children", str(args.jobs), *names], cwd=work,
-                                         stdout=log, stderr=subprocess.STDOUT)
+                                         stdout=log, stderr=subprocess.STDOUT, env=_plugin_env())
                 if run.returncode != 0:
                     print(f"{module}: mutmut failed (exit {run.returncode}); see {work / 'mutmut.log'}")
                     return run.returncode

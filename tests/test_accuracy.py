@@ -11,7 +11,7 @@ from allantools import ci as at_ci
 from scipy import integrate, stats
 
 from conftest import nist_1000_point
-from imuavar import allan_variance, percentage_error
+from imuavar import allan_variance
 from imuavar.accuracy import (
     ONE_SIGMA,
     Interval,
@@ -21,7 +21,9 @@ from imuavar.accuracy import (
     confidence_intervals,
     edf_greenhall,
     edf_simple,
+    min_clusters,
     noise_id,
+    percentage_error,
 )
 from imuavar.avar import cluster_sizes
 from imuavar.model import NoiseModel, avar_model
@@ -563,3 +565,240 @@ def test_adev_spread_is_the_sd_of_a_chi_deviation():
     assert np.all(np.abs(adev_spread(edf) * np.sqrt(2 * edf) - 1) < 1e-4)
     with pytest.raises(ValueError, match="edf must be finite and > 0"):
         adev_spread(0.0)
+
+
+def test_eq11_closed_form_domain_and_types():
+    # paper Eq. (11), sigma = 1 / sqrt(2 (K - 1)): K = 2 is the smallest K it holds for
+    assert percentage_error(2) == pytest.approx(1 / math.sqrt(2), rel=1e-15)
+    assert type(percentage_error(9)) is float
+    k = np.array([2, 3, 51])
+    np.testing.assert_allclose(percentage_error(k), 1 / np.sqrt(2 * (k - 1)), rtol=1e-15)
+    assert isinstance(percentage_error(k), np.ndarray) and percentage_error(k).shape == (3,)
+    for bad in (1, 1.5, [5, 1.9]):
+        with pytest.raises(ValueError, match=r"^n_clusters must be >= 2 for Eq\. \(11\), got min 1"):
+            percentage_error(bad)
+
+
+@pytest.mark.parametrize("target", [0.5, 0.25, 0.2, 0.1, 0.05, 0.3, 0.123, 0.01, 0.7])
+def test_min_clusters_is_the_smallest_k_meeting_the_target(target):
+    # the definition: Eq. (11) at K meets the target (to rounding where the bound is an integer), at K - 1 not
+    k = min_clusters(target)
+    assert isinstance(k, int)
+    assert percentage_error(k) <= target * (1 + 1e-12)
+    assert k == 2 or percentage_error(k - 1) > target * (1 + 1e-12)
+
+
+@pytest.mark.parametrize("target", [0.0, 1.0, -0.1, 1.5, math.nan, math.inf])
+def test_min_clusters_rejects_a_target_outside_0_1(target):
+    with pytest.raises(ValueError, match=rf"^target_error must be a fraction in \(0, 1\), got {target!r}$"):
+        min_clusters(target)
+
+
+def _spread_reference(edf: int) -> float:
+    """sd of sqrt(X / edf), X ~ chi2(edf), for an even edf = 2n in 50-digit decimal arithmetic:
+    c = E sqrt(X / edf) = sqrt(2 / edf) Gamma(n + 1/2) / Gamma(n), Gamma(n + 1/2) / Gamma(n) =
+    (2n)! sqrt(pi) / (4**n n! (n - 1)!) exactly."""
+    from decimal import Decimal, localcontext
+    from fractions import Fraction
+
+    n = edf // 2
+    ratio = Fraction(math.factorial(2 * n), 4**n * math.factorial(n) * math.factorial(n - 1))
+    with localcontext() as ctx:
+        ctx.prec = 50
+        pi = Decimal("3.14159265358979323846264338327950288419716939937510")
+        c2 = Decimal(2) / Decimal(edf) * (Decimal(ratio.numerator) / Decimal(ratio.denominator)) ** 2 * pi
+        return float((1 - c2).sqrt())
+
+
+def test_adev_spread_matches_the_exact_gamma_ratio_on_both_sides_of_the_series_switch():
+    # Below edf = 1e4 the Gamma-function form (its rounding ~1e-7 relative at 1e4), above it the series
+    # 1/(2 e) - 1/(8 e**2) - 1/(16 e**3), whose truncation O(e**-4) is ~1e-12 relative there: the e**-2 and
+    # e**-3 terms are 1e-5 and 1e-9 of the value at e = 1e4.
+    for edf, rel in ((10, 1e-13), (400, 1e-10), (9998, 1e-6), (10002, 1e-11), (20000, 1e-12), (60000, 1e-13)):
+        assert adev_spread(float(edf)) == pytest.approx(_spread_reference(edf), rel=rel, abs=0), edf
+    spread = adev_spread(np.array([10.0, 20000.0]))
+    assert isinstance(spread, np.ndarray) and spread.shape == (2,) and type(adev_spread(10.0)) is float
+    np.testing.assert_allclose(spread, [_spread_reference(10), _spread_reference(20000)], rtol=1e-11)
+
+
+def test_edf_simple_errors_name_the_argument_and_the_formula_domain():
+    cases = [
+        ((10, 0, 0), {}, ValueError, "m must be >= 1, got 0"),
+        ((10, 1.5, 0), {}, ValueError, "m must be an integer, got 1.5"),
+        ((10.5, 1, 0), {}, ValueError, "n (phase points) must be an integer, got 10.5"),
+        ((10, 1, 0), {"overlapping": "no"}, TypeError, "overlapping must be True or False, got 'no' (str)"),
+        # (N - 1) / (2m) = 1 exactly: ln of it is 0 and the formula's edf of 1 is outside its domain
+        ((11, 5, 1), {}, ValueError, "SP 1065 flicker-PM formula needs (N - 1) / (2m) > 1, got N=11, m=5"),
+        ((101, 3, 1), {"overlapping": False}, ValueError,
+         "the standard-estimator EDF of flicker PM (alpha=1) depends on the high-frequency cutoff; use "
+         "edf_greenhall(1, 2, m, n, overlapping=False)"),
+    ]
+    for args, kwargs, error, message in cases:
+        with pytest.raises(error) as err:
+            edf_simple(*args, **kwargs)
+        assert str(err.value) == message
+    assert edf_simple(13, 5, 1) > 1  # (N - 1) / (2m) = 1.2: inside the domain
+
+
+def test_confidence_intervals_fields_dask_rate_and_messages_in_full():
+    import dask.array as da
+
+    y = np.random.default_rng(8).standard_normal((4096, 2))
+    ov = allan_variance(y, 10.0, "octave")
+    simple = confidence_intervals(ov, alpha=0, method="simple")
+    np.testing.assert_array_equal(simple.tau, ov.tau)
+    np.testing.assert_array_equal(simple.m, ov.m)
+    assert (simple.method, simple.phase_model, simple.ci) == ("simple", "sampled", 0.683)
+    expected = [edf_simple(4097, int(m), 0, overlapping=True) for m in ov.m]  # SP 1065 Table 5
+    np.testing.assert_allclose(simple.edf, np.column_stack([expected, expected]), rtol=1e-15)
+    averaged = confidence_intervals(ov, alpha=-1, phase_model="averaged")
+    assert averaged.phase_model == "averaged"
+    np.testing.assert_allclose(averaged.edf[:, 0], [edf_greenhall(-1, 2, int(m), 4097, phase_model="averaged")
+                                                    for m in ov.m], rtol=1e-15)
+    # the noise type identified from a dask array of the rate is that from the array itself
+    from_numpy = confidence_intervals(ov, y=y)
+    from_dask = confidence_intervals(ov, y=da.from_array(y, chunks=(1000, 2)))
+    np.testing.assert_array_equal(from_dask.alpha, from_numpy.alpha)
+    np.testing.assert_array_equal(from_dask.edf, from_numpy.edf)
+    np.testing.assert_array_equal(from_dask.alpha_identified, from_numpy.alpha_identified)
+    cases = [
+        (([1.0],), {}, TypeError, "result must be an AllanResult (from imuavar.allan_variance) or a DeviationResult "
+                                  "(from imuavar.hadamard_variance and the others), got list"),
+        ((ov,), {"alpha": 0, "method": "x"}, ValueError, "method must be one of greenhall, simple, eq11, got 'x'"),
+        ((ov,), {"alpha": 0, "phase_model": "x"}, ValueError,
+         "phase_model must be 'averaged' or 'sampled', got 'x'"),
+        ((ov,), {}, ValueError, "alpha is None, so the noise type must be identified from the data: pass y (the "
+                                "rate samples the result came from) or give alpha explicitly"),
+        ((ov,), {"y": y[:100]}, ValueError, "y has shape (100, 2) but the result is for 4096 samples x 2 axes"),
+        ((ov,), {"alpha": 0.5}, ValueError, "alpha must hold integer power-law exponents, got [0.5]"),
+        ((ov,), {"alpha": "a"}, ValueError, "alpha must hold integer power-law exponents, got ['a']"),
+        ((ov,), {"alpha": 0, "ci": 0.0}, ValueError, "ci must be a confidence level in (0, 1), got 0.0"),
+    ]
+    for args, kwargs, error, message in cases:
+        with pytest.raises(error) as err:
+            confidence_intervals(*args, **kwargs)
+        assert str(err.value) == message, kwargs
+
+
+def test_noise_id_differences_at_most_dmax_and_the_dask_route():
+    import dask.array as da
+
+    rng = np.random.default_rng(12)
+    # a triply integrated white rate (S_y ~ f**-6): still correlated after two differences, so the rule stops
+    # at dmax (2 by default) with alpha limited to -2
+    y3 = np.cumsum(np.cumsum(np.cumsum(rng.standard_normal(3000))))
+    ident = noise_id(y3, [1, 2])
+    assert ident.d.tolist() == [2, 2] and ident.alpha.tolist() == [-2, -2]
+    assert noise_id(y3, [1], dmax=3).d.tolist() == [3]
+    assert noise_id(rng.standard_normal(3000), [1], dmin=1).d.tolist() == [1]
+    np.testing.assert_array_equal(ident.tau, [1.0, 2.0])  # tau = m / fs, fs = 1 Hz unless given
+    np.testing.assert_array_equal(noise_id(y3, [1, 2], 4.0).tau, [0.25, 0.5])
+    # a dask array is identified block by block, to the same result as in memory, 1-D or 2-D
+    y = np.column_stack([rng.standard_normal(5000), np.cumsum(rng.standard_normal(5000))])
+    for data in (y[:, 1], y):
+        eager, lazy = noise_id(data, [1, 4, 16]), noise_id(da.from_array(data, chunks=1200), [1, 4, 16])
+        assert lazy.alpha.shape == eager.alpha.shape == (3, *data.shape[1:])
+        np.testing.assert_array_equal(lazy.alpha, eager.alpha)
+        np.testing.assert_array_equal(lazy.d, eager.d)
+        np.testing.assert_allclose(lazy.alpha_float, eager.alpha_float, rtol=1e-12)
+
+
+def test_noise_id_messages_in_full():
+    y = np.random.default_rng(2).standard_normal(100)
+    assert noise_id(y, [1, 100]).identified.tolist() == [True, False]  # m = n is a size, if not identified
+    cases = [(([],), {}, "m must be whole cluster sizes in samples, got []"),
+             (([1.5],), {}, "m must be whole cluster sizes in samples, got [1.5]"),
+             (([0, 3],), {}, "cluster sizes must lie in 1..100 (the number of samples), got 0..3"),
+             (([1, 101],), {}, "cluster sizes must lie in 1..100 (the number of samples), got 1..101"),
+             (([1],), {"dmin": -1}, "dmin must be >= 0, got -1"),
+             (([1],), {"dmin": 2, "dmax": 1}, "dmax must be >= 2, got 1"),
+             (([1],), {"min_points": 2}, "min_points must be >= 3, got 2"),
+             (([4],), {"min_points": 30}, "no cluster size leaves 30 averages of the 100 samples (largest usable m is "
+                                          "3); pass alpha explicitly")]
+    for args, kwargs, message in cases:
+        with pytest.raises(ValueError) as err:
+            noise_id(y, *args, **kwargs)
+        assert str(err.value) == message
+    with pytest.raises(ValueError) as err:
+        noise_id(np.ones(100), [1])
+    assert str(err.value) == "noise_id: axis 0, m = 1: series is constant: its noise type is undefined"
+
+
+def test_greenhall_hadamard_range_matches_allantools():
+    # alpha = -3 and -4 exist only for d = 3 (the Hadamard variance): every case against allantools 2024.6
+    compared = 0
+    for alpha, m, n, overlapping, modified in itertools.product(
+            [-3, -4], [1, 2, 3, 4, 8, 16, 33, 34, 100, 256], [60, 1001, 10001], [True, False], [False, True]):
+        if n < (m / (1 if modified else m) + 3 * m):
+            continue
+        try:
+            ref = at_ci.edf_greenhall(alpha, 3, m, n, overlapping=overlapping, modified=modified)
+        except AssertionError:  # allantools' Table 2 lookup has no alpha = -4 row (the paper has: 1.302, 0.535)
+            continue
+        ours = edf_greenhall(alpha, 3, m, n, overlapping=overlapping, modified=modified)
+        assert ours == pytest.approx(ref, rel=1e-9), (alpha, m, n, overlapping, modified)
+        compared += 1
+    assert compared > 100
+
+
+def test_edf_errors_in_full():
+    cases = [
+        (lambda: edf_greenhall(-5, 3, 1, 100), "alpha=-5 is not covered for d=3: need -4 <= alpha <= 2 and alpha + "
+                                               "2d > 1"),
+        (lambda: edf_greenhall(3, 2, 1, 100), "alpha=3 is not covered for d=2: need -4 <= alpha <= 2 and alpha + "
+                                              "2d > 1"),
+        (lambda: edf_greenhall(-3, 2, 1, 100), "alpha=-3 is not covered for d=2: need -4 <= alpha <= 2 and alpha + "
+                                               "2d > 1"),
+        (lambda: edf_greenhall(0.5, 2, 1, 100), "alpha must be an integer, got 0.5"),
+        (lambda: edf_greenhall(0, 2.5, 1, 100), "d must be an integer, got 2.5"),
+        (lambda: edf_greenhall(0, 2, 0, 100), "m must be >= 1, got 0"),
+        (lambda: edf_greenhall(0, 2, 1, 100.5), "n (phase points) must be an integer, got 100.5"),
+        (lambda: edf_simple(100, 1, 3), "alpha must be one of [2, 1, 0, -1, -2] (power-law exponent of the rate "
+                                        "PSD), got 3"),
+        (lambda: edf_simple(100, 1, 0.5), "alpha must be an integer, got 0.5"),
+    ]
+    for call, message in cases:
+        with pytest.raises(ValueError) as err:
+            call()
+        assert str(err.value) == message
+    for kwargs, message in (({"overlapping": 1}, "overlapping must be True or False, got 1 (int)"),
+                            ({"modified": "no"}, "modified must be True or False, got 'no' (str)")):
+        with pytest.raises(TypeError) as err:
+            edf_greenhall(0, 2, 1, 100, **kwargs)
+        assert str(err.value) == message
+    assert edf_greenhall(-4, 3, 4, 1001) > 0 and edf_greenhall(2, 2, 1, 100) > 0  # both ends of the range
+
+
+def test_noise_id_carries_the_largest_identified_type_to_sizes_too_large():
+    import dask.array as da
+
+    # white rate noise plus a slow random walk: white FM at m = 1, random-walk FM by m = 256; m = 1000 leaves
+    # 20 averages (< 30) and takes the type of the largest identified size, m = 256
+    rng = np.random.default_rng(3)
+    y = rng.standard_normal(20000) + 0.05 * np.cumsum(rng.standard_normal(20000))
+    for data in (y, da.from_array(y, chunks=6000)):
+        ident = noise_id(data, [1, 16, 256, 1000])
+        np.testing.assert_array_equal(ident.m, [1, 16, 256, 1000])
+        assert ident.identified.tolist() == [True, True, True, False]
+        assert ident.alpha[0] == 0 and ident.alpha[2] == -2 and ident.alpha[3] == ident.alpha[2]
+        assert np.isnan(ident.rho[3]) and np.isnan(ident.alpha_float[3]) and ident.d[3] == -1
+        assert np.all(np.isfinite(ident.rho[:3]))
+    # a triply integrated rate is limited to alpha = -2 on the dask route too
+    y3 = np.cumsum(np.cumsum(np.cumsum(rng.standard_normal(3000))))
+    assert noise_id(da.from_array(y3, chunks=1000), [1]).alpha.tolist() == [-2]
+    with pytest.raises(ValueError) as err:
+        noise_id(da.from_array(np.ones(100, complex)), [1])
+    assert str(err.value) == "y must be real rate data, got complex dtype complex128"
+    with pytest.raises(ValueError) as err:
+        noise_id(da.from_array(np.ones(100)), [1])
+    assert str(err.value) == "noise_id: axis 0, m = 1: series is constant: its noise type is undefined"
+
+
+def test_chi2_interval_of_a_zero_variance_and_its_fields():
+    # a constant record's AVAR is 0: its interval is [0, 0] (non-negative input is allowed), negative is refused
+    assert chi2_interval(0.0, 10.0) == Interval(0.0, 0.0, 10.0)
+    iv = chi2_interval(2.0, 10.0, 0.9)
+    assert isinstance(iv.edf, float) and iv.edf == 10.0 and iv.low < 2.0 < iv.high
+    with pytest.raises(ValueError) as err:
+        chi2_interval(-1.0, 10.0)
+    assert str(err.value) == "avar must be finite and non-negative"

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+import scipy.stats
 
 from imuavar import allan_variance, edf_greenhall, fit_noise
 from imuavar.avar import AllanResult, cluster_sizes, n_terms
@@ -328,3 +329,149 @@ def test_ramp_only_curve():
     fit = fit_noise(model_curve(2**16, 100.0, 100.0, R=1e-3))
     assert fit.R == pytest.approx(1e-3, rel=1e-9)
     assert fit.active == ("R",)
+
+
+def test_minimum_method_reads_b_at_the_curves_lowest_point():
+    # paper Section 5: B = min ADEV / sqrt(2 ln 2 / pi), wherever the minimum lies; with white noise and rate
+    # random walk still adding there it is an upper bound on B. Its interval is the chi-squared one of that
+    # point with the EDF of the noise type there (flicker FM, alpha = -1, on a plateau).
+    from imuavar.accuracy import chi2_interval
+    from imuavar.model import BI_FACTOR
+
+    n, fs = 2**20, 100.0
+    res = model_curve(n, fs, None, N=7e-3, B=4e-3, K=1e-4)
+    fit = fit_noise(res, "minimum", unit="deg/s")
+    i = int(np.argmin(res.adev))
+    assert 0 < i < res.tau.size - 1  # a turning point inside the curve
+    assert fit.B == pytest.approx(res.adev[i] / BI_FACTOR, rel=1e-15) and fit.B > 4e-3
+    b = fit.terms["B"]
+    assert b.tau_range == (res.tau[i], res.tau[i]) and b.unit == "deg/s"
+    assert b.note == f"minimum at tau = {res.tau[i]:g} s, alpha = -1"
+    edf = edf_greenhall(-1, 2, int(res.m[i]), n + 1, phase_model="sampled")
+    interval = chi2_interval(res.avar[i], edf, 0.683)
+    assert (b.low, b.high) == pytest.approx((math.sqrt(interval.low) / BI_FACTOR,
+                                             math.sqrt(interval.high) / BI_FACTOR), rel=1e-12)
+    for other, unit in (("Q", "deg/s*s"), ("N", "deg/s/sqrt(Hz)"), ("K", "deg/s/sqrt(s)"), ("R", "deg/s/s")):
+        t = fit.terms[other]
+        assert all(math.isnan(x) for x in (t.value, t.low, t.high, *t.tau_range)) and t.unit == unit
+        assert t.note == "not read: the minimum read-off gives B only"
+    assert (fit.method, fit.active, fit.covariance, fit.dof) == ("minimum", ("B",), "none", 0)
+    assert math.isnan(fit.chi2) and fit.coef_cov.shape == (0, 0)
+    assert fit.notes == fit_noise(res, "slopes", unit="deg/s").notes[:len(fit.notes)]
+    np.testing.assert_array_equal(fit.model_avar, fit.predict(res.tau))
+    # a flat curve (B alone): the read-off is B itself
+    assert fit_noise(model_curve(n, fs, None, B=4e-3), "minimum").B == pytest.approx(4e-3, rel=1e-12)
+    with pytest.raises(ValueError) as err:
+        fit_noise(res, "minimum", terms=("N", "K"))
+    assert str(err.value) == "method 'minimum' reads only the bias instability: terms must include 'B'"
+
+
+def test_gauss_markov_time_of_a_noise_free_curve_to_the_optimiser_tolerance():
+    # the profiled correlation time is refined by a bounded search to 1e-4 in ln T: on the exact curve of
+    # white noise plus a Gauss-Markov term it is the truth to that tolerance, and so is its sigma
+    res = model_curve(2**18, 100.0, 100.0, N=2e-3, gm_sigma=0.02, gm_tau=5.0)
+    fit = fit_noise(res, terms=("N",), gauss_markov=True, tau_range=None)
+    assert fit.terms["GM_tau"].value == pytest.approx(5.0, rel=2e-4)
+    assert fit.terms["GM_sigma"].value == pytest.approx(0.02, rel=2e-4)
+    assert fit.N == pytest.approx(2e-3, rel=1e-6)
+    t_c = fit.terms["GM_tau"]
+    assert t_c.low < 5.0 < t_c.high and t_c.unit == "s"
+    assert t_c.note == "interval where the profiled chi**2 rises by 1; GM_sigma's is conditional on it"
+    assert t_c.tau_range == fit.terms["GM_sigma"].tau_range
+    # the parameters: N, GM_sigma and its correlation time
+    assert (fit.method, fit.active, fit.dof) == ("wls", ("N", "GM"), res.tau.size - 3)
+    np.testing.assert_allclose(fit.model_avar, res.avar, rtol=2e-4)  # to the optimiser tolerance, as above
+
+
+def test_model_weights_with_flicker_are_the_estimators_long_range_covariance():
+    # the flicker term's covariance reaches far in lag (the kernel's long-range sums): the fit's coefficient
+    # covariance is the GLS one, (X' C**-1 X)**-1, with C the covariance of the AVAR estimates at the truth
+    n, fs, N, B = 2**16, 100.0, 7e-3, 4e-3
+    res = model_curve(n, fs, fs, N=N, B=B)
+    fit = fit_noise(res, terms=("N", "B"), tau_range=None)
+    assert fit.N == pytest.approx(N, rel=1e-6) and fit.B == pytest.approx(B, rel=1e-6)
+    x = np.column_stack([avar_model(res.tau, fs=fs, N=1.0), avar_model(res.tau, fs=fs, B=1.0)])
+    cov = avar_covariance(res.m, n, fs, N=N, B=B)
+    np.testing.assert_allclose(fit.coef_cov, np.linalg.inv(x.T @ np.linalg.solve(cov, x)), rtol=1e-6, atol=0)
+
+
+def test_wls_on_the_whole_curve_drops_and_flags_terms_the_data_do_not_support():
+    # tau_range=None: the generalised least squares of fit/_wls.py on every point (the default "auto" window
+    # fits in fit/_window.py). An exact N + B curve: N and B recovered, Q, K and R put at 0 by the
+    # non-negative fit, dropped with a 68 % upper bound each
+    res = model_curve(2**16, 100.0, 100.0, N=7e-3, B=4e-3)
+    fit = fit_noise(res, tau_range=None)
+    assert fit.active == ("N", "B") and fit.window.chosen == "whole curve" and fit.dof == res.tau.size - 2
+    assert fit.method == "wls" and fit.covariance == "model"
+    np.testing.assert_allclose(fit.model_avar, res.avar, rtol=1e-9)
+    assert fit.N == pytest.approx(7e-3, rel=1e-9) and fit.B == pytest.approx(4e-3, rel=1e-9)
+    for name in ("N", "B"):
+        t = fit.terms[name]
+        assert t.low < t.value < t.high and t.tau_range[0] <= t.tau_range[1]
+    notes = []
+    for name in ("Q", "K", "R"):
+        t = fit.terms[name]
+        assert math.isnan(t.value) and t.low == 0.0 and 0 < t.high < math.inf
+        assert t.note == ("dropped: the best non-negative fit puts it at 0 (the data do not support it); "
+                          f"[low, high] = [0, 68 % upper bound {t.high:.4g}]")
+        notes.append(f"{name}: {t.note}")
+    assert fit.notes == tuple(notes)
+    # a rate random walk far below the others: kept but flagged at min_z = 0, dropped at min_z = 3
+    res = model_curve(2**16, 100.0, 100.0, N=7e-3, B=4e-3, K=3e-6)
+    kept = fit_noise(res, tau_range=None, terms=("N", "B", "K"))
+    k = kept.terms["K"]
+    assert kept.active == ("N", "B", "K") and k.value == pytest.approx(3e-6, rel=1e-6)
+    assert math.isnan(k.tau_range[0]) and k.low <= k.value <= k.high
+    z = (k.value**2) / math.sqrt(kept.coef_cov[2, 2])
+    assert k.note == (f"contributes < 20 % of the AVAR at every tau; not resolved at 2 standard errors (squared "
+                      f"coefficient {z:.2f} se from 0)")
+    dropped = fit_noise(res, tau_range=None, terms=("N", "B", "K"), min_z=3.0)
+    k = dropped.terms["K"]
+    assert dropped.active == ("N", "B") and math.isnan(k.value) and k.low == 0.0
+    assert k.note == (f"dropped: not resolved, its squared coefficient is {z:.2f} standard errors from 0 (< min_z = "
+                      f"3); [low, high] = [0, 68 % upper bound {k.high:.4g}]")
+
+
+def test_wls_on_the_whole_curve_drops_an_unsupported_gauss_markov_term_with_its_time():
+    res = model_curve(2**16, 100.0, 100.0, N=7e-3, B=4e-3)
+    fit = fit_noise(res, tau_range=None, terms=("N", "B"), gauss_markov=True, unit="deg/s")
+    sigma, t_c = fit.terms["GM_sigma"], fit.terms["GM_tau"]
+    assert fit.active == ("N", "B") and fit.N == pytest.approx(7e-3, rel=1e-9)
+    assert math.isnan(sigma.value) and sigma.low == 0.0 and 0 < sigma.high < math.inf and sigma.unit == "deg/s"
+    assert sigma.note == ("dropped: the best non-negative fit puts it at 0 (the data do not support it); "
+                          f"[low, high] = [0, 68 % upper bound {sigma.high:.4g}]")
+    assert all(math.isnan(x) for x in (t_c.value, t_c.low, t_c.high, *t_c.tau_range))
+    assert (t_c.unit, t_c.note) == ("s", sigma.note)
+    assert fit.notes == (f"GM_sigma: {sigma.note}",)
+
+
+def test_wls_on_the_whole_curve_too_few_points_and_a_misfit():
+    res = model_curve(2**16, 100.0, 100.0, N=7e-3, B=4e-3)
+    three = curve(res.avar[:3], 2**16, 100.0, res.m[:3])
+    for kwargs, model in (({"terms": ("N", "B"), "gauss_markov": True}, "N, B, GM and its correlation time"),
+                          ({"terms": ("N", "B", "K", "R")}, "N, B, K, R")):
+        with pytest.raises(ValueError) as err:
+            fit_noise(three, tau_range=None, **kwargs)
+        assert str(err.value) == (f"the curve has 3 points, fewer than the 4 parameters of the model ({model}); "
+                                  "use more cluster sizes or fewer terms")
+    # a curve the model cannot describe: the misfit is said, with its chi-squared test
+    wavy = curve(res.avar * (1 + 0.5 * np.sin(np.arange(res.m.size))), 2**16, 100.0, res.m)
+    fit = fit_noise(wavy, tau_range=None, terms=("N", "B"))
+    p = scipy.stats.chi2.sf(fit.chi2, fit.dof)
+    assert fit.dof == res.m.size - 2 and p < 1e-3
+    assert fit.notes == (f"model misfit: chi2 = {fit.chi2:.1f} for {fit.dof} degrees of freedom (p = {p:.1e}); the "
+                         "intervals assume the model is right and are not inflated",)
+
+
+def test_wls_weights_of_white_noise_and_a_ramp_are_the_covariance_plus_the_ramps_random_walk_variance():
+    # fit/_wls.py: the weights are the estimators' covariance at the model (which has the ramp's cross term
+    # 4 mu_i mu_j Cov(d_i, d_j) with the white noise) plus, for the ramp's own AVAR, the variance of a
+    # random-walk-FM point of the same size; the coefficient covariance is then (X' C**-1 X)**-1
+    n, fs, N, R = 2**16, 100.0, 7e-3, 1e-3
+    res = model_curve(n, fs, fs, N=N, R=R)
+    fit = fit_noise(res, terms=("N", "R"), tau_range=None)
+    assert fit.N == pytest.approx(N, rel=1e-9) and fit.R == pytest.approx(R, rel=1e-9)
+    ramp = R**2 * res.tau**2 / 2
+    cov = avar_covariance(res.m, n, fs, N=N, R=R) + np.diag(2 * ramp**2 / _edf_points(-2, res.m, n))
+    x = np.column_stack([avar_model(res.tau, fs=fs, N=1.0), avar_model(res.tau, fs=fs, R=1.0)])
+    np.testing.assert_allclose(fit.coef_cov, np.linalg.inv(x.T @ np.linalg.solve(cov, x)), rtol=1e-6, atol=0)
