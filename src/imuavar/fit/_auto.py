@@ -7,7 +7,9 @@
 2. the window is chosen by the leave-out rule (`imuavar.fit._window.choose_window`), with a Gauss-Markov
    term when the likelihood-ratio test asks for it;
 3. the generalised least-squares fit (`imuavar.fit.fit_noise`) in that window;
-4. the misfit rule (`imuavar.fit._window.misfit_report`) against the data's 99 % band; under a misfit the
+4. with an automatic window, each 68 % interval gets the window's model-selection spread in quadrature
+   (`imuavar.fit._selection`: the window is chosen on the same data);
+5. the misfit rule (`imuavar.fit._window.misfit_report`) against the data's 99 % band; under a misfit the
    68 % intervals are widened by the Birge ratio, and when the model leaves the band they are withheld.
 
 Every step says what it did in `RealFit.findings`.
@@ -27,6 +29,7 @@ from ..signatures import FilterSignature, SpectralFeatures, filter_signature, sp
 from . import _window as _tau_window
 from ._curve import _edf, alpha_from_model
 from ._results import FitWindow, NoiseFit, Term
+from ._selection import selection_spread
 from ._wls import _RESOLVED_Z, _whitener
 
 FEATURE_SHARE = 0.01   # features whose AVAR reaches 1 % of the curve at some tau are taken out
@@ -54,6 +57,15 @@ def _widen(term: Term, factor: float) -> Term:
     return replace(term, low=max(low, 0.0), high=high)
 
 
+def _add_spread(term: Term, spread: float) -> Term:
+    """``term`` with ``spread`` (its unit) added in quadrature to each side of its interval."""
+    if not (math.isfinite(term.value) and spread > 0):
+        return term
+    low = term.value - math.hypot(term.value - term.low, spread)
+    high = term.value + math.hypot(term.high - term.value, spread)
+    return replace(term, low=max(low, 0.0), high=high)
+
+
 def _withhold(term: Term) -> Term:
     if not math.isfinite(term.value):
         return term
@@ -62,10 +74,11 @@ def _withhold(term: Term) -> Term:
 
 
 def _final_fit(curve: _tau_window._Curve, first: int, last: int, gm: bool, unit: str | None, method: str
-               ) -> tuple[NoiseFit, float, np.ndarray]:
+               ) -> tuple[NoiseFit, float, np.ndarray, tuple[list[str], np.ndarray, float | None]]:
     """The GLS fit in the window, every term with its 68 % interval (as `imuavar.fit.fit_noise` makes them);
-    also the filter term's squared coefficient (u**2 s**2; 0 if none or not resolved) and the noise type
-    (rate-PSD exponent) that dominates the fitted model at each tau."""
+    also the filter term's squared coefficient (u**2 s**2; 0 if none or not resolved), the noise type
+    (rate-PSD exponent) that dominates the fitted model at each tau, and the fitted model (active terms with
+    the filter term, squared coefficients, Gauss-Markov correlation time)."""
     prob = curve.problem(first, last, gm)
     state, active = curve.solve(prob, curve.cov0(prob, first, last), gm)
     c, gm_tau = state.c, state.gm_tau
@@ -123,7 +136,7 @@ def _final_fit(curve: _tau_window._Curve, first: int, last: int, gm: bool, unit:
     plain = [a for a in active if a != _tau_window.FILTER]
     keep_cols = [k for k, a in enumerate(active) if a != _tau_window.FILTER]
     alpha_model = alpha_from_model(basis[:, keep_cols], c[keep_cols], plain, prob.tau, gm_tau)
-    return fit, filter_c, alpha_model
+    return fit, filter_c, alpha_model, (list(active), np.asarray(c, float), gm_tau)
 
 
 def _fit_window(window: _tau_window.WindowChoice, tau: np.ndarray, feats: SpectralFeatures, filter_c: float,
@@ -219,8 +232,14 @@ def fit_real(result, y: np.ndarray | None, unit: str | None, *, tau_range: tuple
         chi2, dof, _ = curve.chi2(first, last)
         window = _tau_window.WindowChoice(first, last, float(tau[first]), float(tau[last]), chi2, dof, math.nan,
                                           np.full(tau.size, np.nan), gauss_markov=bool(gauss_markov))
-    fit, filter_c, alpha_model = _final_fit(curve, window.first, window.last, window.gauss_markov, unit,
-                                            result.method)
+    fit, filter_c, alpha_model, fitted = _final_fit(curve, window.first, window.last, window.gauss_markov, unit,
+                                                    result.method)
+    if tau_range is None:
+        # the window was chosen on these data: its model-selection spread joins every interval (_selection)
+        a_max = max(window.first, min(int(np.argmin(corrected)), tau.size - _tau_window.MIN_POINTS))
+        spread, _ = selection_spread(curve, window.first, window.last, *fitted, a_max=a_max)
+        fit = replace(fit, term_list=tuple(_add_spread(t, spread.get("GM" if t.name == "GM_sigma" else t.name, 0.0))
+                                           for t in fit.term_list))
     lo, hi = window.tau_min, window.tau_max
     if filter_c > 0:
         deficit = 3.0 * filter_c / lo**2 / float(fit.model_avar[0] + 3.0 * filter_c / lo**2)
