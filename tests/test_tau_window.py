@@ -347,3 +347,17 @@ def test_readoff_no_floor_above_lower_imprecise_points():
     (b,), notes = robust_slopes(tau, avar, np.array([2, 200, 200, 200.0]), None, 0.125, ["B"], _fit.Term)
     assert math.isnan(b.value) and b.note.endswith("and the curve does not turn there: no bias-instability floor")
     assert notes == [f"B: {b.note}"]
+def test_predict_is_the_full_fitted_model():
+    """`NoiseFit.predict` of an automatic fit is the model fitted and plotted: the noise terms, the filter's
+    negative 1/tau**2 term and the spectral lines taken out of the curve (not the five terms alone)."""
+    from imuavar.sensor_effects import Sinusoid
+
+    sensor = SensorEffects(BASE, DecimationFilter.bartlett(8, 8), lines=(Sinusoid(0.56, 0.05),))
+    y = sensor.simulate(200_000, FS, 5).y
+    res = allan_variance(y, FS, "log")
+    fit = fit_real(res, y, None).fit
+    window = fit.window
+    assert window.filter_c > 0 and window.feature_freqs  # both modelled: the test can see either left out
+    np.testing.assert_allclose(fit.predict(fit.tau), fit.model_avar + np.asarray(window.feature_avar), rtol=1e-9)
+    five = sum(fit.predict_terms(fit.tau).values())
+    assert np.max(np.abs(fit.predict(fit.tau) / five - 1)) > 0.05

@@ -224,7 +224,7 @@ def plot_adev_fit(results: dict, fits: dict, *, bands: dict | None = None, unit:
         else:
             # the model as fitted (with a filter term and spectral lines) over the tau range fitted, shaded;
             # dashed and labelled when the model does not describe the curve: never drawn as a result
-            model = np.asarray(fit.model_avar) + (np.asarray(window.feature_avar) if window.feature_avar else 0.0)
+            model = fit.predict(fit.tau)
             label = f"{name} fit" + (" - MISFIT, not a result" if window.misfit else "")
             ax.loglog(fit.tau, np.sqrt(model), "--" if window.misfit else "-", color=color, lw=1.2, label=label)
             ax.axvspan(window.tau_min, window.tau_max, color=color, alpha=0.06, lw=0,

@@ -234,6 +234,7 @@ def fit_real(result, y: np.ndarray | None, unit: str | None, *, tau_range: tuple
                                           np.full(tau.size, np.nan), gauss_markov=bool(gauss_markov))
     fit, filter_c, alpha_model, fitted = _final_fit(curve, window.first, window.last, window.gauss_markov, unit,
                                                     result.method)
+    active_fit, c_fit, _ = fitted
     if tau_range is None:
         # the window was chosen on these data: its model-selection spread joins every interval (_selection)
         a_max = max(window.first, min(int(np.argmin(corrected)), tau.size - _tau_window.MIN_POINTS))
@@ -265,6 +266,10 @@ def fit_real(result, y: np.ndarray | None, unit: str | None, *, tau_range: tuple
                                         f"Birge ratio {factor:.2f}"))
         fit = replace(fit, term_list=terms_out)
     fit = replace(fit, window=replace(_fit_window(window, tau, feats, filter_c, report, tau_range is None, findings),
-                                      feature_avar=tuple(float(v) for v in f_avar[keep]) if feats.features else ()))
+                                      feature_avar=tuple(float(v) for v in f_avar[keep]) if feats.features else (),
+                                      filter_c=float(c_fit[active_fit.index(_tau_window.FILTER)])
+                                      if _tau_window.FILTER in active_fit else 0.0,
+                                      feature_freqs=tuple(float(f) for f in feats.freqs),
+                                      feature_power=tuple(float(p) for p in feats.excess)))
     return RealFit(fit=fit, window=window, features=feats, signature=signature, misfit=report,
                    findings=tuple(findings), feature_avar=f_avar)

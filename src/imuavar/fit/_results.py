@@ -10,7 +10,7 @@ from typing import Literal
 import numpy as np
 
 from .. import units as _units
-from ..model import TERMS, avar_model
+from ..model import TERMS, avar_from_line_spectrum, avar_model
 
 UnitSystem = Literal["input", "si", "quoted"]
 
@@ -87,6 +87,12 @@ class FitWindow:
     feature_avar : tuple of float
         The spectral features' AVAR (u**2) at the fitted taus, taken out of the curve before the fit (empty if
         none): ``model_avar + feature_avar`` is the model of the measured curve there.
+    filter_c : float
+        The fitted filter term's squared coefficient ``F**2`` (u**2 s**2; 0 if none), whose AVAR is
+        ``-3 F**2 / tau**2``, whether or not it is resolved.
+    feature_freqs, feature_power : tuple of float
+        The spectral features' periodogram bins (Hz) and excess variance (u**2) taken out of the curve, whose
+        AVAR at any tau is `imuavar.model.avar_from_line_spectrum`'s.
     """
 
     tau_min: float
@@ -102,6 +108,19 @@ class FitWindow:
     intervals: str = "as fitted"
     findings: tuple[tuple[str, str], ...] = ()
     feature_avar: tuple[float, ...] = ()
+    filter_c: float = 0.0
+    feature_freqs: tuple[float, ...] = ()
+    feature_power: tuple[float, ...] = ()
+
+    def extra_avar(self, tau: np.ndarray, fs: float) -> np.ndarray:
+        """The AVAR (u**2) at ``tau`` (s, whole samples at ``fs`` Hz) of what the window modelled beyond the
+        noise terms: the filter term and the spectral features."""
+        tau = np.asarray(tau, dtype=float)
+        out = -3.0 * self.filter_c / tau**2
+        if self.feature_freqs:
+            out = out + avar_from_line_spectrum(np.atleast_1d(tau), fs, np.asarray(self.feature_freqs),
+                                                np.asarray(self.feature_power)).reshape(tau.shape)
+        return out
 
     def as_dict(self) -> dict:
         """The window as plain JSON types (summary.json's ``window``)."""
@@ -227,13 +246,17 @@ class NoiseFit:
 
     def predict(self, tau: float | np.ndarray) -> np.ndarray:
         """The fitted model's AVAR at ``tau`` (s, at least 1/fs for ``sampling="point"``), u**2; NaN terms
-        count as 0."""
+        count as 0. With a `FitWindow`, the full model fitted: the noise terms plus the filter term and the
+        spectral features it modelled (`FitWindow.extra_avar`; tau then whole samples), as plotted."""
         v = {name: (0.0 if math.isnan(t.value) else t.value) for name, t in self.terms.items()}
         gm_tau = self.terms.get("GM_tau")
-        return avar_model(tau, Q=v["Q"], N=v["N"], B=v["B"], K=v["K"], R=v["R"],
-                          gm_sigma=v.get("GM_sigma", 0.0),
-                          gm_tau=None if gm_tau is None or math.isnan(gm_tau.value) else gm_tau.value,
-                          fs=self.fs if self.sampling == "point" else None)
+        out = avar_model(tau, Q=v["Q"], N=v["N"], B=v["B"], K=v["K"], R=v["R"],
+                         gm_sigma=v.get("GM_sigma", 0.0),
+                         gm_tau=None if gm_tau is None or math.isnan(gm_tau.value) else gm_tau.value,
+                         fs=self.fs if self.sampling == "point" else None)
+        if self.window is not None:
+            out = out + self.window.extra_avar(tau, self.fs)
+        return out
 
     def predict_terms(self, tau: float | np.ndarray) -> dict[str, np.ndarray]:
         """Each fitted term's AVAR alone at ``tau`` (s), u**2, from the same model as `predict`.
