@@ -11,13 +11,14 @@ leave-out rule, Gauss-Markov by the likelihood-ratio test, misfit rule), and N, 
 truth (N the filtered and aliased white noise the output carries, `SensorEffects.white_noise`).
 
 Per scenario and term: the median relative error (a term not found counts as 100 %), the fraction of fits that
-found it, the coverage of the 68 % intervals (dropped term: [0, upper bound]), and how often the misfit rule
-fired, and the z score of the truth, (truth - value) over the interval's half on its side: its median
-(a bias) and robust spread (intervals too narrow when > 1). Targets (issue 11): median N within 3 %, B
-within 15 %, K within 30 %, coverage 60-76 %.
+found it, the coverage of the 68 % intervals (dropped term: [0, upper bound]) with its binomial standard error
+at 68 % (``sqrt(0.68 * 0.32 / n)``: 7.4 % for 40 records, 2.8 % for the 280 pooled ones; 12 records, 13 %, could
+not tell 55 % from 68 %), how often the misfit rule fired, and the z score of the truth, (truth - value)
+over the interval's half on its side: its median (a bias) and robust spread (intervals too narrow when > 1).
+Targets (issue 11): median N within 3 %, B within 15 %, K within 30 %, coverage 60-76 %.
 
-Usage: ``make validate-real`` or ``python scripts/validate_real_effects.py [--seeds 12] [--n 1000000] [--jobs 2]
-[--out figures/...] [--from-raw]``
+Usage: ``make validate-real`` or ``python scripts/validate_real_effects.py [--seeds 40] [--random 80]
+[--n 1000000] [--jobs 2] [--out figures/...] [--from-raw]``
 """
 
 from __future__ import annotations
@@ -149,6 +150,7 @@ def summarise(raw: pd.DataFrame) -> pd.DataFrame:
         z = _z_scores(g)
         rows.append({"scenario": name, "term": term, "n_fits": len(g), "median_rel_error": med,
                      "target": TARGET[term], "found_fraction": float(g["found"].mean()), "coverage_68": cov,
+                     "coverage_se": math.sqrt(0.68 * 0.32 / len(g)),
                      "z_median": float(np.median(z)) if z.size else math.nan,
                      "z_spread": float(1.4826 * np.median(np.abs(z - np.median(z)))) if z.size else math.nan,
                      "misfit_rate": float(g["misfit"].mean()), "median_tau_min": float(g["tau_min"].median()),
@@ -165,8 +167,8 @@ def _single_thread() -> None:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", type=int, default=12)
-    parser.add_argument("--random", type=int, default=36, help="records of random combinations")
+    parser.add_argument("--seeds", type=int, default=40, help="records per single-effect scenario")
+    parser.add_argument("--random", type=int, default=80, help="records of random combinations")
     parser.add_argument("--n", type=int, default=1_000_000)
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--only", default=None, help="comma-separated scenario names")
