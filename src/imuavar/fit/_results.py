@@ -143,8 +143,8 @@ class NoiseFit:
     set by few-EDF points needs); with the automatic window (``tau_range="auto"``) the window's model-
     selection spread is added to each side in quadrature (`imuavar.fit._selection`). For ``"slopes"`` it
     is ``exp(+-se)`` on the read-off, ``se`` the standard error of the log intercept from each point's EDF
-    (``Var ln ADEV = 1 / (2 edf)``), ignoring the correlation between points. For ``"minimum"`` (B only) it is the chi-squared interval of the minimum's
-    AVAR, mapped through the square root.
+    (``Var ln ADEV = 1 / (2 edf)``), ignoring the correlation between points. For ``"minimum"`` (B only) it
+    is the chi-squared interval of the minimum's AVAR, mapped through the square root.
 
     Attributes
     ----------
