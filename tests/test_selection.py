@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -21,11 +22,18 @@ BASE = NoiseModel(N=0.035, B=0.035 / math.sqrt(10.0) / 0.6643, K=0.035 / math.sq
 RESONANCE = SensorEffects(BASE, resonances=(Resonance(20.0, 0.6 * 0.035 * math.sqrt(FS), q=10.0),))
 
 
-def _exact_fit(sensor: SensorEffects, n: int, first: int):
-    """The GLS fit of the exact expected curve of ``sensor`` on [first, last]: curve, active terms, c."""
-    res = allan_variance(np.zeros(n) + np.random.default_rng(0).standard_normal(n), FS, "log")
-    curve = _window.make_curve(res, sensor.avar(res.tau, FS, n))
-    last = res.tau.size - 1
+@functools.lru_cache(maxsize=2)
+def _exact_curve(name: str, n: int):
+    """The exact expected curve of ``name``'s sensor on the log grid of ``n`` samples, as `fit_real` fits it."""
+    sensor = {"base": SensorEffects(BASE), "resonance": RESONANCE}[name]
+    res = allan_variance(np.random.default_rng(0).standard_normal(n), FS, "log")
+    return _window.make_curve(res, sensor.avar(res.tau, FS, n))
+
+
+def _exact_fit(name: str, n: int, first: int):
+    """The GLS fit of the exact expected curve on [first, last]: curve, last, active terms, state."""
+    curve = _exact_curve(name, n)
+    last = curve.tau.size - 1
     prob = curve.problem(first, last, False)
     state, active = curve.solve(prob, curve.cov0(prob, first, last), False)
     return curve, last, active, state
@@ -33,7 +41,7 @@ def _exact_fit(sensor: SensorEffects, n: int, first: int):
 
 def test_no_spread_where_every_window_agrees():
     """On the exact curve of the five-term model every window start fits the same coefficients."""
-    curve, last, active, state = _exact_fit(SensorEffects(BASE), 200_000, 0)
+    curve, last, active, state = _exact_fit("base", 200_000, 0)
     spread, weights = selection_spread(curve, 0, last, active, state.c, state.gm_tau, a_max=10)
     assert sum(weights.values()) == pytest.approx(1.0)
     for k, name in enumerate(active):
@@ -46,7 +54,7 @@ def test_spread_where_the_window_start_moves_the_estimate():
     within 0.7, gets a spread of that size; one starting at 0.42 s, whose neighbours differ from it by no more
     than sampling alone would make them, gets none."""
     for first, bounds in ((11, (0.5, 3.0)), (13, (0.0, 0.0))):
-        curve, last, active, state = _exact_fit(RESONANCE, 1_000_000, first)
+        curve, last, active, state = _exact_fit("resonance", 1_000_000, first)
         spread, weights = selection_spread(curve, first, last, active, state.c, state.gm_tau, a_max=30)
         k = active.index("N")
         se_n = math.sqrt(state.cov_c[k, k]) / (2.0 * math.sqrt(state.c[k]))  # of N, from that of N**2
