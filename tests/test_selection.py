@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from imuavar import allan_variance
+from imuavar._threads import single_blas_thread
 from imuavar.fit import _window
 from imuavar.fit._auto import fit_real
 from imuavar.fit._selection import selection_spread
@@ -82,10 +83,11 @@ def test_n_coverage_on_the_resonance_records():
     before `imuavar.fit._selection`) they covered 40 % of such records (robust z spread 2.0)."""
     covered = []
     truth = RESONANCE.white_noise(FS)
-    for seed in range(40):
-        rec = RESONANCE.simulate(1_000_000, FS, np.random.SeedSequence([seed, 77]))
-        res = allan_variance(rec.y, FS, "log")
-        n = fit_real(res, rec.y, None).fit.terms["N"]
-        covered.append(n.low <= truth <= n.high)
+    with single_blas_thread():  # small matrices: a threaded BLAS only waits for busy cores
+        for seed in range(40):
+            rec = RESONANCE.simulate(1_000_000, FS, np.random.SeedSequence([seed, 77]))
+            res = allan_variance(rec.y, FS, "log")
+            n = fit_real(res, rec.y, None).fit.terms["N"]
+            covered.append(n.low <= truth <= n.high)
     se = math.sqrt(0.68 * 0.32 / len(covered))
     assert abs(np.mean(covered) - 0.68) <= 2.0 * se
