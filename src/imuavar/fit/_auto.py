@@ -7,9 +7,7 @@
 2. the window is chosen by the leave-out rule (`imuavar.fit._window.choose_window`), with a Gauss-Markov
    term when the likelihood-ratio test asks for it;
 3. the generalised least-squares fit (`imuavar.fit.fit_noise`) in that window;
-4. with an automatic window, each 68 % interval gets the window's model-selection spread in quadrature
-   (`imuavar.fit._selection`: the window is chosen on the same data);
-5. the misfit rule (`imuavar.fit._window.misfit_report`) against the data's 99 % band; under a misfit the
+4. the misfit rule (`imuavar.fit._window.misfit_report`) against the data's 99 % band; under a misfit the
    68 % intervals are widened by the Birge ratio, and when the model leaves the band they are withheld.
 
 Every step says what it did in `RealFit.findings`.
@@ -29,7 +27,6 @@ from ..signatures import FilterSignature, SpectralFeatures, filter_signature, sp
 from . import _window as _tau_window
 from ._curve import _edf, alpha_from_model
 from ._results import FitWindow, NoiseFit, Term
-from ._selection import selection_spread
 from ._wls import _RESOLVED_Z, _whitener
 
 FEATURE_SHARE = 0.01   # features whose AVAR reaches 1 % of the curve at some tau are taken out
@@ -54,15 +51,6 @@ def _widen(term: Term, factor: float) -> Term:
         return term
     low = term.value - factor * (term.value - term.low)
     high = term.value + factor * (term.high - term.value)
-    return replace(term, low=max(low, 0.0), high=high)
-
-
-def _add_spread(term: Term, spread: float) -> Term:
-    """``term`` with ``spread`` (its unit) added in quadrature to each side of its interval."""
-    if not (math.isfinite(term.value) and spread > 0):
-        return term
-    low = term.value - math.hypot(term.value - term.low, spread)
-    high = term.value + math.hypot(term.high - term.value, spread)
     return replace(term, low=max(low, 0.0), high=high)
 
 
@@ -235,12 +223,6 @@ def fit_real(result, y: np.ndarray | None, unit: str | None, *, tau_range: tuple
     fit, filter_c, alpha_model, fitted = _final_fit(curve, window.first, window.last, window.gauss_markov, unit,
                                                     result.method)
     active_fit, c_fit, _ = fitted
-    if tau_range is None:
-        # the window was chosen on these data: its model-selection spread joins every interval (_selection)
-        a_max = max(window.first, min(int(np.argmin(corrected)), tau.size - _tau_window.MIN_POINTS))
-        spread, _ = selection_spread(curve, window.first, window.last, *fitted, a_max=a_max)
-        fit = replace(fit, term_list=tuple(_add_spread(t, spread.get("GM" if t.name == "GM_sigma" else t.name, 0.0))
-                                           for t in fit.term_list))
     lo, hi = window.tau_min, window.tau_max
     if filter_c > 0:
         deficit = 3.0 * filter_c / lo**2 / float(fit.model_avar[0] + 3.0 * filter_c / lo**2)

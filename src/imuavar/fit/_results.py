@@ -140,11 +140,10 @@ class NoiseFit:
     through the square root: the values ``x >= 0`` with ``|c_hat - x| <= se(x)``, where ``se(x)`` is the
     generalised least-squares standard error with the AVAR covariance evaluated at ``c = x`` (inverting the
     +-1 se test; it extends further above than below, as the skewed sampling distribution of a coefficient
-    set by few-EDF points needs); with the automatic window (``tau_range="auto"``) the window's model-
-    selection spread is added to each side in quadrature (`imuavar.fit._selection`). For ``"slopes"`` it
-    is ``exp(+-se)`` on the read-off, ``se`` the standard error of the log intercept from each point's EDF
-    (``Var ln ADEV = 1 / (2 edf)``), ignoring the correlation between points. For ``"minimum"`` (B only) it
-    is the chi-squared interval of the minimum's AVAR, mapped through the square root.
+    set by few-EDF points needs). For ``"slopes"`` it is ``exp(+-se)`` on the read-off, ``se`` the standard
+    error of the log intercept from each point's EDF (``Var ln ADEV = 1 / (2 edf)``), ignoring the
+    correlation between points. For ``"minimum"`` (B only) it is the chi-squared interval of the minimum's
+    AVAR, mapped through the square root.
 
     Attributes
     ----------

@@ -44,7 +44,6 @@ BAND_CI = 0.99         # the data's per-point band the model must stay inside
 BAND_RUN = 2           # this many neighbouring points outside the band make a misfit
 BAND_MIN_EDF = 30.0    # ... among points this precise (few-EDF points are strongly correlated: the chi2 judges them)
 GM_ALPHA = 0.01        # level of the likelihood-ratio test for a Gauss-Markov term (2 more parameters)
-MIN_POINTS = 8         # fewest points a chosen window keeps
 
 
 @dataclass(frozen=True)
@@ -179,7 +178,7 @@ def make_curve(result, avar: np.ndarray, *, names=("Q", "N", "B", "K", "R"), alp
 
 
 def choose_window(result, avar: np.ndarray, *, names=("Q", "N", "B", "K", "R"), alpha_data=None,
-                  alpha: float = 0.05, min_points: int = MIN_POINTS, gauss_markov: bool | None = None,
+                  alpha: float = 0.05, min_points: int = 8, gauss_markov: bool | None = None,
                   curve: _Curve | None = None) -> WindowChoice:
     """Choose the fitted window of one axis' curve by the leave-out rule of the module docstring.
 
