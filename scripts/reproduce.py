@@ -22,7 +22,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from notebook_record import REPO, execute, record_path, sources  # noqa: E402
 
 #: Committed outputs in figures/ that another command writes.
-OTHER_WRITERS = {"fit_validation.csv": "make validate"}
+OTHER_WRITERS = {"fit_validation.csv": "make validate", "real_effects_validation.csv": "make validate-real",
+                 "real_effects_validation.md": "make validate-real",
+                 "real_effects_validation_raw.csv": "make validate-real"}
 
 
 def stale_outputs(figures: Path, since: float) -> list[Path]:
