@@ -11,11 +11,8 @@ from imuavar.accuracy._covariance import _kernel
 FS = 10.0
 
 
-def _exact_cov(m, n, overlapping, N, Q):
-    """Cov(avar_i, avar_j) = 2 tr(A_i S A_j S) for the phase x (covariance S) of white rate noise N plus white
-    phase noise Q (the quantization term), avar_i = x' A_i x the estimator at cluster size m_i."""
-    k = np.arange(n + 1)
-    s = N**2 / FS * np.minimum.outer(k, k) + Q**2 * np.eye(n + 1)
+def _estimator_forms(m, n, overlapping):
+    """The quadratic forms A_i of the AVAR estimator, avar_i = x' A_i x over the n + 1 phase points x."""
     forms = []
     for mi in m:
         starts = np.arange(0, n + 1 - 2 * mi, 1 if overlapping else mi)
@@ -24,6 +21,15 @@ def _exact_cov(m, n, overlapping, N, Q):
         d[np.arange(starts.size), starts + mi] = -2.0
         d[np.arange(starts.size), starts + 2 * mi] = 1.0
         forms.append(d.T @ d / (2.0 * (mi / FS) ** 2 * starts.size))
+    return forms
+
+
+def _exact_cov(m, n, overlapping, N, Q):
+    """Cov(avar_i, avar_j) = 2 tr(A_i S A_j S) for the phase x (covariance S) of white rate noise N plus white
+    phase noise Q (the quantization term), avar_i = x' A_i x the estimator at cluster size m_i."""
+    k = np.arange(n + 1)
+    s = N**2 / FS * np.minimum.outer(k, k) + Q**2 * np.eye(n + 1)
+    forms = _estimator_forms(m, n, overlapping)
     return np.array([[2.0 * np.trace(a @ s @ b @ s) for b in forms] for a in forms])
 
 
@@ -65,14 +71,7 @@ def _exact_cov_terms(m, n, overlapping, structure, ramp=0.0):
     t = np.arange(n + 1) / FS
     s = -0.5 * structure(t[:, None] - t[None, :])
     mu = ramp * t**2 / 2
-    forms = []
-    for mi in m:
-        starts = np.arange(0, n + 1 - 2 * mi, 1 if overlapping else mi)
-        d = np.zeros((starts.size, n + 1))
-        d[np.arange(starts.size), starts] = 1.0
-        d[np.arange(starts.size), starts + mi] = -2.0
-        d[np.arange(starts.size), starts + 2 * mi] = 1.0
-        forms.append(d.T @ d / (2.0 * (mi / FS) ** 2 * starts.size))
+    forms = _estimator_forms(m, n, overlapping)
     return np.array([[2.0 * np.trace(a @ s @ b @ s) + 4.0 * mu @ a @ s @ b @ mu for b in forms] for a in forms])
 
 
