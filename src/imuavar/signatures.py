@@ -23,8 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.fft
-import scipy.stats
 
+from ._distributions import gamma_isf
 from ._validation import as_rate_array, check_fs
 from .accuracy._noise_id import _detrended, _lag1_acf
 from .model import avar_from_line_spectrum
@@ -188,7 +188,7 @@ def spectral_features(y: np.ndarray, fs: float, *, false_alarm: float = 1e-3, mi
     widths = np.flatnonzero(np.bincount(width))
     slot = np.zeros(int(widths[-1]) + 1, dtype=np.int64)
     slot[widths] = np.arange(widths.size)
-    threshold = scipy.stats.gamma.isf(false_alarm / n_windows, widths, scale=1.0 / widths)[slot[width]]
+    threshold = gamma_isf(false_alarm / n_windows, widths, scale=1.0 / widths)[slot[width]]
     hot = (smooth > threshold) & (k >= _MIN_BINS)
     if not hot.any():
         return empty

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._distributions import chi2_ppf
 from .._validation import as_rate_array
 from ._edf import _check_alpha, edf_greenhall, edf_simple
 from ._noise_id import noise_id
@@ -119,10 +120,8 @@ def chi2_interval(avar: float | np.ndarray, edf: float | np.ndarray, ci: float =
         raise ValueError("avar must be finite and non-negative")
     if not np.all(np.isfinite(e)) or np.any(e <= 0):
         raise ValueError(f"edf must be finite and > 0, got min {np.min(e):g}")
-    from scipy import stats  # imported here: scipy.stats is slow to import
-
-    low = v * e / stats.chi2.ppf((1.0 + ci) / 2.0, e)
-    high = v * e / stats.chi2.ppf((1.0 - ci) / 2.0, e)
+    low = v * e / chi2_ppf((1.0 + ci) / 2.0, e)
+    high = v * e / chi2_ppf((1.0 - ci) / 2.0, e)
     if low.ndim == 0:
         return Interval(float(low), float(high), float(np.broadcast_to(e, low.shape)))
     return Interval(low, high, np.broadcast_to(e, low.shape).copy())

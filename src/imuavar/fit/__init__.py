@@ -34,9 +34,9 @@ from dataclasses import replace
 from typing import Literal
 
 import numpy as np
-import scipy.stats
 
 from .. import units as _units
+from .._distributions import chi2_sf
 from .._threads import single_blas_thread
 from .._validation import check_bool, check_int, check_real
 from ..accuracy import avar_covariance, noise_id
@@ -281,7 +281,7 @@ def _fit_axis(j, fitted, tau, avar, n_axes, unit, y, alpha, thinned, method, nam
 def _whole_window(fit: NoiseFit, auto: FitWindow | None) -> FitWindow:
     """The `FitWindow` of a plain generalised least-squares fit (no filter or feature modelling): the misfit
     is its chi-squared test alone."""
-    p = float(scipy.stats.chi2.sf(fit.chi2, fit.dof)) if fit.dof > 0 else 1.0
+    p = float(chi2_sf(fit.chi2, fit.dof)) if fit.dof > 0 else 1.0
     birge = math.sqrt(fit.chi2 / fit.dof) if fit.dof > 0 else math.nan
     misfit = bool(p < MISFIT_P)
     findings = ()

@@ -30,8 +30,8 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.stats
 
+from .._distributions import chi2_isf, chi2_sf
 from ..accuracy._covariance import _kernel
 from ..model import TERMS, term_basis
 from ._curve import _alpha_from_slopes, _edf
@@ -67,7 +67,7 @@ class WindowChoice:
 
     @property
     def p_value(self) -> float:
-        return float(scipy.stats.chi2.sf(self.chi2, self.dof)) if self.dof > 0 else 1.0
+        return float(chi2_sf(self.chi2, self.dof)) if self.dof > 0 else 1.0
 
 
 GM_MIN_FACTOR = 10.0  # a Gauss-Markov correlation time below 10 tau_min would model a filter, not a hump
@@ -204,7 +204,7 @@ def choose_window(result, avar: np.ndarray, *, names=("Q", "N", "B", "K", "R"), 
         curve = make_curve(result, avar, names=names, alpha_data=alpha_data)
     n = tau.size
     last = n - 1
-    penalty = float(scipy.stats.chi2.isf(alpha / n, 1))
+    penalty = float(chi2_isf(alpha / n, 1))
     # the window never starts past the curve's minimum: beyond it no white noise is left to fit
     a_max = max(0, min(int(np.argmin(avar * 1.0)), n - min_points))
     score = np.full(n, np.nan)
@@ -222,7 +222,7 @@ def choose_window(result, avar: np.ndarray, *, names=("Q", "N", "B", "K", "R"), 
     first = int(np.nanargmin(score))
     chi2, dof, cov = chis[first]
     use_gm, delta = False, math.nan
-    threshold = float(scipy.stats.chi2.isf(GM_ALPHA, 2))
+    threshold = float(chi2_isf(GM_ALPHA, 2))
     # a hump needs room: correlation times from 10 tau_min to tau_max, over at least a decade
     if gauss_markov:
         use_gm = True
@@ -278,7 +278,7 @@ def misfit_report(chi2: float, dof: int, tau: np.ndarray, model: np.ndarray, low
     long-tau points of a log grid move together (one fluctuation leaves several outside their bands), and
     the chi-squared test, which knows their correlation, judges them.
     """
-    p = float(scipy.stats.chi2.sf(chi2, dof)) if dof > 0 else 1.0
+    p = float(chi2_sf(chi2, dof)) if dof > 0 else 1.0
     birge = math.sqrt(chi2 / dof) if dof > 0 else math.nan
     out = (model < low) | (model > high)
     if edf is not None:

@@ -22,9 +22,9 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.optimize
-import scipy.stats
 
 from .. import units as _units
+from .._distributions import chi2_sf
 from ..accuracy._covariance import _STRUCTURE_TERMS, _CovarianceKernel, _kernel
 from ..model import term_basis as _basis
 from ._curve import _NAN_RANGE, AxisCurve, _alpha_from_slopes, _edf, alpha_from_model
@@ -317,7 +317,7 @@ def _fit_wls(problem: _WlsProblem, unit: str | None, names: list[str], gauss_mar
                               "interval where the profiled chi**2 rises by 1; GM_sigma's is conditional on it"))
     dof = tau.size - len(active) - (1 if "GM" in active else 0)
     if dof > 0:
-        p = float(scipy.stats.chi2.sf(state.chi2, dof))
+        p = float(chi2_sf(state.chi2, dof))
         if p < 1e-3:
             notes.append(f"model misfit: chi2 = {state.chi2:.1f} for {dof} degrees of freedom (p = {p:.1e}); the "
                          "intervals assume the model is right and are not inflated")
