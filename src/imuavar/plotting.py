@@ -82,6 +82,23 @@ def _stable_svg(path: Path) -> None:
     path.write_text(_SVG_GEOMETRY.sub(coarse, text), encoding="utf-8")
 
 
+def _freeze_layout(fig: plt.Figure):
+    """Lay ``fig`` out once and keep it: its layout engine's positions, then the tight bounding box (inches).
+
+    Every later save (each format) draws the figure once with these, instead of laying it out and measuring
+    the tight box again (what ``bbox_inches="tight"`` does on every save): the formats share one layout, and
+    the second format costs one draw instead of three.
+    """
+    bbox = getattr(fig, "_imuavar_tight_bbox", None)
+    if bbox is None:
+        with plt.rc_context(_SAVE_RC):
+            fig.draw_without_rendering()
+            bbox = fig.get_tightbbox(fig.canvas.get_renderer()).padded(plt.rcParams["savefig.pad_inches"])
+        fig.set_layout_engine("none")
+        fig._imuavar_tight_bbox = bbox
+    return bbox
+
+
 def savefig(fig: plt.Figure, directory: str | Path, name: str, *, formats: Sequence[str] = ("png", "svg"),
             dpi: int = 150) -> list[Path]:
     """Write ``fig`` as ``directory/name.<fmt>`` for each format, without timestamps; return the paths.
@@ -92,6 +109,7 @@ def savefig(fig: plt.Figure, directory: str | Path, name: str, *, formats: Seque
     """
     _round_drawn_data(fig)
     _freeze_limits(fig)
+    bbox = _freeze_layout(fig)
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     paths = []
@@ -99,7 +117,7 @@ def savefig(fig: plt.Figure, directory: str | Path, name: str, *, formats: Seque
         path = directory / f"{name}.{fmt}"
         metadata = {"Date": None} if fmt == "svg" else ({"Software": None} if fmt == "png" else None)
         with plt.rc_context(_SAVE_RC):
-            fig.savefig(path, format=fmt, dpi=dpi, metadata=metadata, bbox_inches="tight")
+            fig.savefig(path, format=fmt, dpi=dpi, metadata=metadata, bbox_inches=bbox)
         if fmt == "svg":
             _stable_svg(path)
         paths.append(path)

@@ -26,7 +26,7 @@ from numpy.polynomial.legendre import leggauss
 _STRUCTURE_TERMS = ("Q", "N", "B", "K")
 _WINDOW = 32          # lattice points summed exactly on each side of a breakpoint of Cov(d_k, d_l)
 _TAIL = 64            # long-range terms (flicker, Gauss-Markov): lags summed to 64 (m_i + m_j) past the support
-_GL_X, _GL_W = leggauss(16)
+_GL_X, _GL_W = leggauss(8)  # 16 points change no covariance by more than rounding (tests/test_covariance_kernel.py)
 
 
 def _structure(name: str, t: np.ndarray, gm_tau: float | None = None) -> np.ndarray:
@@ -56,8 +56,10 @@ def _lag_nodes(mi: int, mj: int, ni: int, nj: int, si: int, sj: int, long_range:
     to within edge effects of one cluster for the standard one). Lattice points within `_WINDOW` of a
     breakpoint of Cov(d_k, d_l) (where it is not smooth) are summed exactly; over the smooth stretches in
     between, the lattice sum is the integral divided by g (to within the midpoint rule's O(g**2 f'') error,
-    negligible there), integrated by 16-point Gauss-Legendre on pieces graded geometrically away from the
-    breakpoints. Between breakpoints Cov(d_k, d_l) is a cubic for Q, N and K, so this is exact for them.
+    negligible there), integrated by 8-point Gauss-Legendre on pieces graded geometrically away from the
+    breakpoints (each piece at least as far from the nearest breakpoint as it is long, so the smooth flicker
+    and Gauss-Markov covariances converge geometrically: 16 points change no entry by 1e-10). Between
+    breakpoints Cov(d_k, d_l) is a cubic for Q, N and K, so this is exact for them.
     """
     g = math.gcd(si, sj)
     bps = np.unique((np.array([0, mi, 2 * mi])[:, None] - np.array([0, mj, 2 * mj])[None, :]).ravel())
