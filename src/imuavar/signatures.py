@@ -18,6 +18,7 @@ Both are measured, never assumed from a datasheet, so they apply to any sensor.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -124,6 +125,25 @@ def _background(freqs: np.ndarray, power: np.ndarray) -> np.ndarray:
     return np.exp(np.interp(log_f, centres, np.log(med))) / math.log(2.0)
 
 
+@functools.lru_cache(maxsize=8)
+def _windows(n_bins: int, false_alarm: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per bin of an ``n_bins`` periodogram: the smoothing half-width (bins), the window's first and past-last
+    bins, and the detection threshold of its mean (read-only; the same for every axis of a record)."""
+    k = np.arange(n_bins)
+    half = np.maximum(1, np.rint(_SMOOTH * (k + 1)).astype(np.int64))
+    lo, hi = np.clip(k - half, 0, k.size), np.clip(k + half + 1, 0, k.size)
+    width = hi - lo
+    n_windows = float(np.sum(1.0 / (2 * half[_MIN_BINS:] + 1)))
+    # a few hundred distinct window lengths (small whole numbers: counted, not sorted)
+    widths = np.flatnonzero(np.bincount(width))
+    slot = np.zeros(int(widths[-1]) + 1, dtype=np.int64)
+    slot[widths] = np.arange(widths.size)
+    threshold = gamma_isf(false_alarm / n_windows, widths, scale=1.0 / widths)[slot[width]]
+    for arr in (half, lo, hi, threshold):
+        arr.setflags(write=False)
+    return half, lo, hi, threshold
+
+
 def spectral_features(y: np.ndarray, fs: float, *, false_alarm: float = 1e-3, min_share: float = 0.0,
                       tau: np.ndarray | None = None, avar: np.ndarray | None = None) -> SpectralFeatures:
     """Narrow lines and resonances in the periodogram of one axis of rate data.
@@ -178,17 +198,9 @@ def spectral_features(y: np.ndarray, fs: float, *, false_alarm: float = 1e-3, mi
     bg = _background(freqs, power)
     ratio = power / bg
     k = np.arange(freqs.size)
-    half = np.maximum(1, np.rint(_SMOOTH * (k + 1)).astype(np.int64))
-    lo, hi = np.clip(k - half, 0, k.size), np.clip(k + half + 1, 0, k.size)
+    half, lo, hi, threshold = _windows(freqs.size, false_alarm)
     csum = np.concatenate(([0.0], np.cumsum(ratio)))
-    width = hi - lo
-    smooth = (csum[hi] - csum[lo]) / width
-    n_windows = float(np.sum(1.0 / (2 * half[_MIN_BINS:] + 1)))
-    # a few hundred distinct window lengths (small whole numbers: counted, not sorted)
-    widths = np.flatnonzero(np.bincount(width))
-    slot = np.zeros(int(widths[-1]) + 1, dtype=np.int64)
-    slot[widths] = np.arange(widths.size)
-    threshold = gamma_isf(false_alarm / n_windows, widths, scale=1.0 / widths)[slot[width]]
+    smooth = (csum[hi] - csum[lo]) / (hi - lo)
     hot = (smooth > threshold) & (k >= _MIN_BINS)
     if not hot.any():
         return empty

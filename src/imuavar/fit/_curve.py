@@ -6,6 +6,7 @@ of a dense grid, `thin_grid`); each method then works on the `AxisCurve` it retu
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
@@ -184,5 +185,10 @@ def alpha_from_model(basis: np.ndarray, c: np.ndarray, names: Sequence[str], tau
 
 def _edf(alpha: np.ndarray, m: np.ndarray, n_samples: int, overlapping: bool) -> np.ndarray:
     """Greenhall & Riley (2004) EDF at each cluster size (`imuavar.accuracy.edf_greenhall`, d = 2)."""
-    return np.array([edf_greenhall(int(a), 2, int(mi), n_samples + 1, overlapping=overlapping,
-                                   phase_model="sampled") for a, mi in zip(alpha, m, strict=True)])
+    return np.array([_edf_at(int(a), int(mi), n_samples + 1, overlapping) for a, mi in zip(alpha, m, strict=True)])
+
+
+@functools.lru_cache(maxsize=4096)
+def _edf_at(alpha: int, m: int, n_phase: int, overlapping: bool) -> float:
+    # the window search asks for the same (noise type, size) hundreds of times per axis
+    return edf_greenhall(alpha, 2, m, n_phase, overlapping=overlapping, phase_model="sampled")
