@@ -82,7 +82,7 @@ def _stable_svg(path: Path) -> None:
     path.write_text(_SVG_GEOMETRY.sub(coarse, text), encoding="utf-8")
 
 
-def _freeze_layout(fig: plt.Figure):
+def _freeze_layout(fig: plt.Figure, dpi: float):
     """Lay ``fig`` out once and keep it: its layout engine's positions, then the tight bounding box (inches).
 
     Every later save (each format) draws the figure once with these, instead of laying it out and measuring
@@ -91,9 +91,14 @@ def _freeze_layout(fig: plt.Figure):
     """
     bbox = getattr(fig, "_imuavar_tight_bbox", None)
     if bbox is None:
-        with plt.rc_context(_SAVE_RC):
-            fig.draw_without_rendering()
-            bbox = fig.get_tightbbox(fig.canvas.get_renderer()).padded(plt.rcParams["savefig.pad_inches"])
+        screen_dpi = fig.dpi
+        fig.set_dpi(dpi)  # laid out at the dpi it is saved at: its text measured once for both
+        try:
+            with plt.rc_context(_SAVE_RC):
+                fig.draw_without_rendering()
+                bbox = fig.get_tightbbox(fig.canvas.get_renderer()).padded(plt.rcParams["savefig.pad_inches"])
+        finally:
+            fig.set_dpi(screen_dpi)
         fig.set_layout_engine("none")
         fig._imuavar_tight_bbox = bbox
     return bbox
@@ -109,7 +114,7 @@ def savefig(fig: plt.Figure, directory: str | Path, name: str, *, formats: Seque
     """
     _round_drawn_data(fig)
     _freeze_limits(fig)
-    bbox = _freeze_layout(fig)
+    bbox = _freeze_layout(fig, dpi)
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     paths = []
