@@ -134,9 +134,10 @@ def make_frame(values: np.ndarray, columns: tuple[str, ...], fs: float, attrs: M
     take = [columns.index(c) for c in order]
     n = values.shape[0]
     index = pd.Index(t0 + np.arange(n, dtype=np.float64) / fs, name="time_s")
-    # Skip the column gather when the order already matches: a paper-scale series is 155 MB.
+    # Skip the column gather when the order already matches: a paper-scale series is 155 MB. Column-major, so
+    # each column is one contiguous array (as the readers' frames are): every analysis step reads a column.
     block = values if take == list(range(values.shape[1])) else values[:, take]
-    df = pd.DataFrame(np.ascontiguousarray(block, dtype=np.float64), index=index, columns=order, copy=False)
+    df = pd.DataFrame(np.asfortranarray(block, dtype=np.float64), index=index, columns=order, copy=False)
     df.attrs.update(attrs)
     df.attrs["fs"] = float(fs)
     df.attrs["units"] = {"time_s": "s", **{c: UNITS[c] for c in order}}

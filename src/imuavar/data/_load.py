@@ -312,7 +312,7 @@ def _write_cache(path: Path, data: np.ndarray, key_src: str, stem: str) -> None:
             old.with_suffix(".json").unlink(missing_ok=True)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     with tmp.open("wb") as fh:
-        np.save(fh, data)
+        np.save(fh, np.asfortranarray(data))  # read back column-major, as `make_frame` lays the frame out
     os.replace(tmp, path)
     path.with_suffix(".json").write_text(key_src + "\n", encoding="utf-8")
 
