@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import functools
 import os
+import threading
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Any, TypeVar
@@ -98,3 +99,27 @@ def axis_workers(n_rows: int, n_axes: int) -> int:
         cores = min(cores, int(cap))
     by_memory = 1 + _PARALLEL_MEMORY // (16 * 8 * max(n_rows, 1))
     return int(max(1, min(cores, n_axes, by_memory)))
+
+
+def import_in_background(module: str) -> threading.Thread:
+    """Start importing ``module`` on a daemon thread and return the thread.
+
+    For a module needed only at the end (matplotlib, for the plots): its import is mostly reading and
+    compiling files, which overlaps the reading and analysis of a log. A failed import is left for the
+    caller's own ``import``, which raises it where it belongs.
+
+    Examples
+    --------
+    >>> import_in_background("json").join()
+    """
+    import importlib
+
+    def run() -> None:
+        try:
+            importlib.import_module(module)
+        except Exception:  # noqa: BLE001  (the caller's import reports it)
+            pass
+
+    thread = threading.Thread(target=run, name=f"imuavar-import-{module}", daemon=True)
+    thread.start()
+    return thread

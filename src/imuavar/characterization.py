@@ -27,7 +27,7 @@ from ._threads import axis_workers, thread_map, with_single_blas_thread
 from .accuracy import ConfidenceIntervals, confidence_intervals
 from .accuracy._covariance import prefetch_kernel
 from .avar import AllanResult, allan_variance, cluster_sizes, segmented_avar
-from .checks import check_log
+from .checks import check_column, check_gravity
 from .deviations import DeviationResult, hadamard_variance, modified_allan_variance
 from .export import nominal_rate, to_kalibr_yaml
 from .fit import NoiseFit, fit_noise
@@ -113,7 +113,7 @@ class Characterization:
         The deviation plotted (`DEVIATIONS`): ``"oadev"`` is the fitted Allan curve itself.
     spikes : mapping of str to mapping
         Axes with spike samples: ``count``, ``index`` (the first 100 sample indices), ``excluded``
-        (`imuavar.checks.check_log`).
+        (`imuavar.checks.check_column`).
     deviations, deviation_bands : mapping of str to DeviationResult and ConfidenceIntervals
         For ``"ohdev"`` or ``"mdev"``: that deviation of each analysed axis and its 68 % band (empty for
         ``"oadev"``).
@@ -321,7 +321,7 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
     exclude_spikes : bool
         Replace spike samples (`imuavar.checks.find_spikes`) by their running median before the analysis
         (``--exclude-spikes``); either way they are reported with their sample indices, and a static
-        accelerometer triad far from 1 g is a warning (`imuavar.checks.check_log`).
+        accelerometer triad far from 1 g is a warning (`imuavar.checks.check_gravity`).
     deviation : {"oadev", "ohdev", "mdev"}
         Also compute and plot the overlapping Hadamard (``"ohdev"``, blind to a rate ramp) or the modified
         Allan deviation (``"mdev"``) of every axis, with its band, on the same grid (`DEVIATIONS`). The noise
@@ -378,22 +378,24 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
     if method == "wls" and len(segments) <= 1 and grid in ("log", "octave", "decade") and n_rows >= 5:
         prefetch_kernel(cluster_sizes(n_rows, grid, per_decade=per_decade), n_rows, fs)  # built during the checks
     if lazy:  # the spike search's running median and the spectral-line search need a column in memory
-        checked, spikes = [("note", None, "a zarr store is analysed in blocks: no spike or gravity check, and the "
-                                          "tau window is chosen without the spectral-line search (which needs "
-                                          "the samples in memory)")], {}
+        findings.append(Finding("note", None, "a zarr store is analysed in blocks: no spike or gravity check, and "
+                                              "the tau window is chosen without the spectral-line search (which "
+                                              "needs the samples in memory)"))
         if exclude_spikes:
             raise ValueError("--exclude-spikes needs the samples in memory; it does not apply to a zarr store")
-    else:
-        values, checked, spikes = check_log(values, cols, unit_of, exclude_spikes=exclude_spikes,
-                                            workers=axis_workers(n_rows, len(cols)))
-    findings += [Finding(level, axis, message) for level, axis, message in checked]
-    results, bands, fits, skipped = {}, {}, {}, {}
+    results, bands, fits, skipped, spikes = {}, {}, {}, {}, {}
     devs, dev_bands = {}, {}
     bar = _progress(len(cols), progress)
 
     def analyse(j: int):
-        """One axis: its AVAR, fit, band and deviation, or the ValueError that leaves it out."""
-        col, y = cols[j], values[j]
+        """One axis: its spike check, then its AVAR, fit, band and deviation, or the ValueError that leaves
+        it out."""
+        col, y, checked = cols[j], values[j], (None, None)
+        if not lazy:  # (the spike search runs here, beside the other axes' work, not before all of it)
+            y, *checked = check_column(y, col, exclude_spikes=exclude_spikes)
+        return checked, _analysed(col, y)
+
+    def _analysed(col: str, y):
         try:
             first = float(y[0])
             if bool(np.all(y == first)):  # for a lazy (dask) column this is one pass over it
@@ -417,8 +419,14 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
         finally:
             bar.update(1)
 
-    for col, outcome in zip(cols, thread_map(analyse, range(len(cols)), 1 if lazy else axis_workers(n_rows, len(cols))),
-                            strict=True):
+    outcomes = thread_map(analyse, range(len(cols)), 1 if lazy else axis_workers(n_rows, len(cols)))
+    for col, ((finding, spike), _) in zip(cols, outcomes, strict=True):
+        if spike is not None:
+            spikes[col] = spike
+            findings.append(Finding(*finding))
+    if not lazy:
+        findings += [Finding(*f) for f in check_gravity(values, cols, unit_of)]
+    for col, (_, outcome) in zip(cols, outcomes, strict=True):
         if isinstance(outcome, ValueError):
             skipped[col] = str(outcome)
             findings.append(Finding("warning", col, f"not analysed, left out of the tables, plots and imu.yaml: "

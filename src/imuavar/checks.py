@@ -19,7 +19,7 @@ import scipy.ndimage
 
 from .units import G0
 
-__all__ = ["GravityCheck", "Spikes", "check_log", "find_spikes", "gravity_check", "remove_spikes"]
+__all__ = ["GravityCheck", "Spikes", "check_column", "check_gravity", "find_spikes", "gravity_check", "remove_spikes"]
 
 _SPIKE_WINDOW = 101   # samples in the running median a sample is compared with
 _MAD_TO_SD = 1.4826   # MAD of a normal variable times this is its standard deviation
@@ -121,64 +121,65 @@ def gravity_check(ax: np.ndarray, ay: np.ndarray, az: np.ndarray, *, tolerance: 
     return GravityCheck(mag, ratio, bool(abs(ratio - 1.0) <= tolerance), tolerance)
 
 
-def check_log(values: Sequence[np.ndarray], columns: Sequence[str], units: Mapping[str, str], *,
-              exclude_spikes: bool = False, workers: int = 1
-              ) -> tuple[list[np.ndarray], list[tuple[str, str | None, str]], dict]:
-    """The checks `imuavar.characterize` runs on a log before its Allan variances.
+def check_column(y: np.ndarray, column: str, *, exclude_spikes: bool = False
+                 ) -> tuple[np.ndarray, tuple[str, str, str] | None, dict | None]:
+    """The spike check `imuavar.characterize` runs on one column before its Allan variance.
 
-    Spikes on every axis (`find_spikes`): reported with their sample indices as a warning, and with
-    ``exclude_spikes`` (``imuavar analyze --exclude-spikes``) replaced by the running median
-    (`remove_spikes`). The gravity check (`gravity_check`) when the log has all three accelerometer axes.
+    Spikes (`find_spikes`) are reported with their sample indices as a warning, and with ``exclude_spikes``
+    (``imuavar analyze --exclude-spikes``) replaced by the running median (`remove_spikes`) and said in a note.
 
     Parameters
     ----------
-    values : sequence of ndarray, each shape (n_samples,)
-        The rates of each column, in ``units`` (the columns are not copied unless spikes are replaced).
-    columns : sequence of str
-        Column names (``ax ay az gx gy gz``).
-    units : mapping of str to str
-        Rate unit of each column (`imuavar.units.RATE_UNITS`).
+    y : ndarray, shape (n_samples,)
+        The column's rates (not copied unless spikes are replaced).
+    column : str
+        Its name (``ax ay az gx gy gz``), for the finding.
     exclude_spikes : bool
         Replace the spike samples.
-    workers : int
-        Threads searching the columns for spikes side by side (`imuavar._threads.thread_map`).
 
     Returns
     -------
-    values : list of ndarray
-        The columns of ``values``; a column with spikes replaced is a new array.
-    findings : list of (level, axis, message)
-    spikes : dict
-        Per column with spikes: ``{"count", "index" (the first 100 sample indices), "excluded"}``.
+    y : ndarray
+        ``y``, or a new array with the spikes replaced.
+    finding : (level, column, message) or None
+    spikes : dict or None
+        ``{"count", "index" (the first 100 sample indices), "excluded"}`` when there are spikes.
 
     Examples
     --------
     >>> y = np.random.default_rng(0).normal(size=5000)
     >>> y[1234] = -17.0
-    >>> _, findings, spikes = check_log([y], ["gx"], {"gx": "deg/s"}, exclude_spikes=True)
-    >>> spikes["gx"]["index"], findings[0][0]
+    >>> _, finding, spikes = check_column(y, "gx", exclude_spikes=True)
+    >>> spikes["index"], finding[0]
     ([1234], 'note')
     """
-    from ._threads import thread_map
+    found = find_spikes(y)
+    if not found.index.size:
+        return y, None, None
+    spikes = {"count": int(found.index.size), "index": found.index[:100].tolist(), "excluded": bool(exclude_spikes)}
+    if exclude_spikes:
+        return remove_spikes(y, found), ("note", column, f"{found.describe()}: replaced by the running median "
+                                                         "before the analysis (--exclude-spikes)"), spikes
+    return y, ("warning", column, f"{found.describe()}: kept in the analysis (a spike folds into the AVAR as white "
+                                  "noise and a step); --exclude-spikes replaces them"), spikes
+
+
+def check_gravity(values: Sequence[np.ndarray], columns: Sequence[str], units: Mapping[str, str]
+                  ) -> list[tuple[str, None, str]]:
+    """The gravity check (`gravity_check`) of a log with all three accelerometer axes: a warning (level,
+    None, message) when the triad's mean is far from 1 g, else nothing.
+
+    Examples
+    --------
+    >>> axes, ones = ["ax", "ay", "az"], np.ones(5)
+    >>> check_gravity([0 * ones, 0 * ones, 9.81 * ones], axes, dict.fromkeys(axes, "g"))[0][0]  # 9.81 g, not 1
+    'warning'
+    """
     from .units import rate_factor, sensor_kind
 
-    out, findings, spikes = list(values), [], {}
-    for j, (col, found) in enumerate(zip(columns, thread_map(find_spikes, values, workers), strict=True)):
-        if not found.index.size:
-            continue
-        spikes[col] = {"count": int(found.index.size), "index": found.index[:100].tolist(),
-                       "excluded": bool(exclude_spikes)}
-        if exclude_spikes:
-            out[j] = remove_spikes(values[j], found)
-            findings.append(("note", col, f"{found.describe()}: replaced by the running median before the "
-                                          "analysis (--exclude-spikes)"))
-        else:
-            findings.append(("warning", col, f"{found.describe()}: kept in the analysis (a spike folds into the "
-                                             "AVAR as white noise and a step); --exclude-spikes replaces them"))
     triad = [c for c in ("ax", "ay", "az") if c in columns and sensor_kind(units[c]) == "accel"]
-    if len(triad) == 3:
-        si = [values[list(columns).index(c)] * rate_factor(units[c], "m/s^2") for c in triad]
-        check = gravity_check(*si)
-        if not check.ok:
-            findings.append(("warning", None, f"{check.describe()} (or the log is not static)"))
-    return out, findings, spikes
+    if len(triad) != 3:
+        return []
+    si = [values[list(columns).index(c)] * rate_factor(units[c], "m/s^2") for c in triad]
+    check = gravity_check(*si)
+    return [] if check.ok else [("warning", None, f"{check.describe()} (or the log is not static)")]

@@ -162,9 +162,11 @@ def _options(args: argparse.Namespace) -> dict:
 def analyze_to(source: str, out: Path, options: dict, progress: bool = False):
     """Read, analyse and write one log into ``out``: a single ``imuavar analyze`` and each file of a fleet."""
     from . import _outdir
+    from ._threads import import_in_background
     from .characterization import characterize
 
     _outdir.check_writable(out, options["force"])
+    import_in_background("imuavar.plotting")  # matplotlib, for the plots at the end
     frame = load_input(source, fs=options["fs"], columns=options["columns"], scale=options["scale"],
                        units=options["units"], args=options["reader"], progress=progress)
     with _outdir.locked(out):  # another run into the same folder fails now, not after the analysis
