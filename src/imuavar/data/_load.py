@@ -30,7 +30,7 @@ from ._csv import read_csv
 from ._registry import DataSet, download_dir, fetch_file, get, locate, registry, verify
 
 #: Bumped when the cache layout of generated data sets changes.
-SIM_CACHE_VERSION = 1
+SIM_CACHE_VERSION = 2  # 2: stored column-major (read back without a copy)
 
 
 @dataclass(frozen=True)
