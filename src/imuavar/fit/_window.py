@@ -95,7 +95,7 @@ class _Problem(_WlsProblem):
     first points a little; leaving it out weights them a little less).
     """
 
-    def design(self, names, gm_tau):
+    def _build_design(self, names, gm_tau):
         plain = [n for n in names if n != FILTER]
         base = term_basis(self.tau, plain, gm_tau, self.basis_fs)
         if FILTER not in names:

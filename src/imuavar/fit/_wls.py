@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.optimize
@@ -118,8 +118,20 @@ class _WlsProblem:
     alpha_data: np.ndarray | None
     gm_grid: np.ndarray | None
     max_iter: int
+    _designs: dict = field(default_factory=dict, repr=False, compare=False)
 
     def design(self, names: Sequence[str], gm_tau: float | None) -> np.ndarray:
+        """The model's columns at this curve's taus (read-only: each is formed once; the iterations, the
+        intervals and the Gauss-Markov profile ask for the same ones hundreds of times)."""
+        key = (tuple(names), gm_tau)
+        basis = self._designs.get(key)
+        if basis is None:
+            basis = self._build_design(names, gm_tau)
+            basis.setflags(write=False)
+            self._designs[key] = basis
+        return basis
+
+    def _build_design(self, names: Sequence[str], gm_tau: float | None) -> np.ndarray:
         return _basis(self.tau, names, gm_tau, self.basis_fs)
 
     def weights_cov(self, names: Sequence[str], c: np.ndarray, gm_tau: float | None) -> np.ndarray:
