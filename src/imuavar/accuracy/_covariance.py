@@ -269,6 +269,12 @@ def _cached_kernel(m: tuple[int, ...], n_terms: tuple[int, ...], n_samples: int,
 _KERNEL_LOCK = threading.Lock()
 
 
+def _n_terms(n_samples: int, sizes: np.ndarray, overlapping: bool) -> np.ndarray:
+    from ..avar import n_terms  # imported here: avar imports this package
+
+    return n_terms(n_samples, sizes, overlapping)
+
+
 def _kernel(m: tuple[int, ...], n_terms: tuple[int, ...], n_samples: int, fs: float, overlapping: bool,
             long_range: bool) -> _CovarianceKernel:
     """Cached `_CovarianceKernel` (it depends only on the grid, so every axis and seed can share it); a
@@ -284,7 +290,7 @@ def prefetch_kernel(m: np.ndarray, n_samples: int, fs: float, overlapping: bool 
     `imuavar.characterize` starts it first, so it is built while the first axis' AVAR is computed.
     """
     sizes = np.asarray(m, dtype=np.int64)
-    n_terms = (n_samples - 2 * sizes + 1) if overlapping else (n_samples // sizes - 1)
+    n_terms = _n_terms(n_samples, sizes, overlapping)
     args = (tuple(sizes.tolist()), tuple(n_terms.tolist()), int(n_samples), float(fs), bool(overlapping), True)
 
     def build() -> None:
@@ -345,7 +351,7 @@ def avar_covariance(m: np.ndarray, n_samples: int, fs: float, *, overlapping: bo
     n_samples = int(n_samples)
     if sizes.ndim != 1 or sizes.size == 0 or sizes.min() < 1 or 2 * sizes.max() >= n_samples:
         raise ValueError(f"m must be 1-D cluster sizes in 1..floor((n_samples-1)/2), got {m!r}")
-    n_terms = (n_samples - 2 * sizes + 1) if overlapping else (n_samples // sizes - 1)
+    n_terms = _n_terms(n_samples, sizes, overlapping)
     kernel = _kernel(tuple(sizes.tolist()), tuple(n_terms.tolist()), n_samples, float(fs), bool(overlapping),
                      bool(B or gm_sigma))
     gm = (gm_sigma**2, float(gm_tau)) if gm_sigma else None
