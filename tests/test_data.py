@@ -340,3 +340,17 @@ def test_r_matrix_constructor_accepts_dataarray_or_ndarray():
         assert m.columns == ("Gyro. X", "Accel. Z") and m.r_attrs["freq"][0] == 100.0
     with pytest.raises(ValueError, match="2-D"):
         _r_matrix(np.zeros(3), {})
+
+
+@pytest.mark.parametrize("order", ["C", "F"])
+def test_make_frame_puts_each_column_in_one_contiguous_array_in_channel_order(order):
+    from imuavar.data._common import make_frame
+
+    values = np.asarray(np.arange(30.0).reshape(5, 6), order=order)
+    given = ("gz", "ax", "ay", "az", "gx", "gy")
+    df = make_frame(values, given, 100.0, {})
+    assert list(df.columns) == ["ax", "ay", "az", "gx", "gy", "gz"]
+    for c in df.columns:
+        column = df[c].to_numpy()
+        assert column.flags.c_contiguous
+        np.testing.assert_array_equal(column, values[:, given.index(c)])
