@@ -44,6 +44,7 @@ BAND_CI = 0.99         # the data's per-point band the model must stay inside
 BAND_RUN = 2           # this many neighbouring points outside the band make a misfit
 BAND_MIN_EDF = 30.0    # ... among points this precise (few-EDF points are strongly correlated: the chi2 judges them)
 GM_ALPHA = 0.01        # level of the likelihood-ratio test for a Gauss-Markov term (2 more parameters)
+STABILITY_ALPHA = 0.05  # level of the test that N is stable against starting the window one point later
 
 
 @dataclass(frozen=True)
@@ -64,6 +65,8 @@ class WindowChoice:
     score: np.ndarray = field(repr=False)
     gauss_markov: bool = False
     gm_delta_chi2: float = math.nan
+    stability_moves: int = 0
+    stability_stat: float = math.nan
 
     @property
     def p_value(self) -> float:
@@ -179,7 +182,7 @@ def make_curve(result, avar: np.ndarray, *, names=("Q", "N", "B", "K", "R"), alp
 
 def choose_window(result, avar: np.ndarray, *, names=("Q", "N", "B", "K", "R"), alpha_data=None,
                   alpha: float = 0.05, min_points: int = 8, gauss_markov: bool | None = None,
-                  curve: _Curve | None = None) -> WindowChoice:
+                  curve: _Curve | None = None, stabilise: bool = True) -> WindowChoice:
     """Choose the fitted window of one axis' curve by the leave-out rule of the module docstring.
 
     Parameters
@@ -239,8 +242,45 @@ def choose_window(result, avar: np.ndarray, *, names=("Q", "N", "B", "K", "R"), 
                 use_gm, chi2, dof = True, chi2_gm, dof_gm
         else:
             delta = screen
+    moves, stat = 0, math.nan
+    if stabilise:
+        moves, stat, moved = _stabilise(curve, first, last, use_gm, n - min_points)
+        if moves:
+            first = moved
+            chi2, dof, _ = curve.chi2(first, last, gauss_markov=use_gm)
     return WindowChoice(first=first, last=last, tau_min=float(tau[first]), tau_max=float(tau[last]), chi2=chi2,
-                        dof=dof, penalty=penalty, score=score, gauss_markov=use_gm, gm_delta_chi2=delta)
+                        dof=dof, penalty=penalty, score=score, gauss_markov=use_gm, gm_delta_chi2=delta,
+                        stability_moves=moves, stability_stat=stat)
+
+
+def _white_coefficient(curve: _Curve, first: int, last: int, gauss_markov: bool) -> tuple[float, float] | None:
+    """N**2 and its variance from the GLS fit on [first, last]; None when the fit drops N."""
+    prob = curve.problem(first, last, gauss_markov)
+    state, active = curve.solve(prob, curve.cov0(prob, first, last), gauss_markov)
+    if "N" not in active:
+        return None
+    k = active.index("N")
+    return float(state.c[k]), float(state.cov_c[k, k])
+
+
+def _stabilise(curve: _Curve, first: int, last: int, gauss_markov: bool, a_limit: int
+               ) -> tuple[int, float, int]:
+    """The stability step of the window rule (module docstring): while N**2 from ``[first, last]`` and from
+    ``[first + 1, last]`` differ by more than sampling allows nested estimates (Hausman's statistic
+    ``(c_a - c_b)**2 / (var_b - var_a)`` above the chi2(1) quantile at `STABILITY_ALPHA`), start one point
+    later. Returns the number of points moved, the last statistic and the new first index."""
+    crit = float(scipy.stats.chi2.isf(STABILITY_ALPHA, 1))
+    here = _white_coefficient(curve, first, last, gauss_markov)
+    start, stat = first, math.nan
+    while here is not None and start + 1 <= a_limit:
+        nxt = _white_coefficient(curve, start + 1, last, gauss_markov)
+        if nxt is None or nxt[1] <= here[1]:
+            break
+        stat = (here[0] - nxt[0]) ** 2 / (nxt[1] - here[1])
+        if stat <= crit:
+            break
+        start, here = start + 1, nxt
+    return start - first, stat, start
 
 
 @dataclass(frozen=True)
