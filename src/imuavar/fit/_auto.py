@@ -5,7 +5,7 @@
 1. narrow spectral features (`imuavar.signatures.spectral_features`) whose AVAR reaches 1 % of the curve
    are taken out of it (modelled: their realised AVAR is known from the periodogram);
 2. the window is chosen by the leave-out rule (`imuavar.fit._window.choose_window`), with a Gauss-Markov
-   term when the likelihood-ratio test asks for it;
+   term when the likelihood-ratio test asks for it, and its start moved later while N is not stable;
 3. the generalised least-squares fit (`imuavar.fit.fit_noise`) in that window;
 4. the misfit rule (`imuavar.fit._window.misfit_report`) against the data's 99 % band; under a misfit the
    68 % intervals are widened by the Birge ratio, and when the model leaves the band they are withheld.
@@ -135,6 +135,8 @@ def _fit_window(window: _tau_window.WindowChoice, tau: np.ndarray, feats: Spectr
     if window.first > 0:
         why = ("the model cannot describe them (leave-out test)" if automatic else "below tau_range (the user's "
                "--tau-min)")
+        if automatic and window.stability_moves:
+            why += f"; the last {window.stability_moves} by the stability test (N not stable against a later start)"
         left_out.append(f"tau {tau[0]:.3g}-{tau[window.first - 1]:.3g} s ({window.first} points): {why}")
     if window.last < tau.size - 1:
         left_out.append(f"tau {tau[window.last + 1]:.4g}-{tau[-1]:.4g} s ({tau.size - 1 - window.last} points): "
@@ -207,6 +209,10 @@ def fit_real(result, y: np.ndarray | None, unit: str | None, *, tau_range: tuple
             findings.append(("note", f"fitted tau {window.tau_min:.3g}-{window.tau_max:.4g} s; the {window.first} "
                                      f"shortest taus ({tau[0]:.3g}-{tau[window.first - 1]:.3g} s) left out: "
                                      f"{reason}"))
+        if window.stability_moves:
+            findings.append(("note", f"window start moved {window.stability_moves} point(s) later, to "
+                                     f"{window.tau_min:.3g} s: N there differed from N with the start one point "
+                                     "earlier by more than sampling allows nested windows (stability test)"))
         if window.gauss_markov and gauss_markov:
             findings.append(("note", "a first-order Gauss-Markov term fitted (asked for: gauss_markov=True)"))
         elif window.gauss_markov:

@@ -17,6 +17,15 @@ thousands) is always left out. The long-tau end is kept: the model has terms for
 (K, R, and a Gauss-Markov term when a likelihood-ratio test at 0.01 asks for it: chi2 lower by 9.2 for its two
 parameters).
 
+**Stability.** The leave-out test judges all coefficients at once, at a level shared by every point of the
+curve; an effect fading out at the window's start (a resonance's ringing, an IIR filter's tail) can leave a
+point whose misfit is below that level yet moves N, the most precise term, by a few of its standard errors
+(20 Hz resonance records: N covered by 40 % of its 68 % intervals). So N is tested against the window starting
+one point later: the two are nested estimates, efficient under the model, so their difference has the
+variance ``var_b - var_a`` (Hausman, Econometrica 46, 1978), and ``(c_a - c_b)**2 / (var_b - var_a)`` (c = N**2)
+is chi2(1) under the model. Above its 5 % quantile the start moves one point later and the test is repeated.
+On a curve the model describes the window moves with probability 0.05 (by one point, which keeps N unbiased).
+
 **Misfit.** In the chosen window the fit is a misfit when its chi-squared test fails (``p < 1e-3``) or the
 model leaves the data's 99 % confidence band (per point, from the EDF) at two or more neighbouring points
 with at least 30 EDF (where a GLS fit lands outside precise data: Peelle's puzzle).
