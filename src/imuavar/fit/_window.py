@@ -25,6 +25,9 @@ one point later: the two are nested estimates, efficient under the model, so the
 variance ``var_b - var_a`` (Hausman, Econometrica 46, 1978), and ``(c_a - c_b)**2 / (var_b - var_a)`` (c = N**2)
 is chi2(1) under the model. Above its 5 % quantile the start moves one point later and the test is repeated.
 On a curve the model describes the window moves with probability 0.05 (by one point, which keeps N unbiased).
+The statistic's variance is the model's: `imuavar.fit._auto.fit_real` does not apply the test to a curve with
+spectral features taken out, whose points near the features also carry the error of that subtraction (on
+the ADIS16405 accelerometers it moved every window, ax's N by 10 %).
 
 **Misfit.** In the chosen window the fit is a misfit when its chi-squared test fails (``p < 1e-3``) or the
 model leaves the data's 99 % confidence band (per point, from the EDF) at two or more neighbouring points
