@@ -200,10 +200,10 @@ def fit_real(result, y: np.ndarray | None, unit: str | None, *, tau_range: tuple
     names = [t for t in TERMS if t in terms]
     curve = _tau_window.make_curve(result, corrected, names=names, alpha_data=alpha_data)
     if tau_range is None:
-        # the stability test's variance (Hausman's var_b - var_a) is the model's; a curve with spectral features
-        # taken out also carries the error of their subtraction (the background under them), which it lacks
+        # the stability test's variance (Hausman's var_b - var_a) is the model's; where the spectral features
+        # taken out matter (FEATURE_SHARE of the curve) a point also carries their subtraction's error
         window = _tau_window.choose_window(result, corrected, names=names, alpha_data=alpha_data, curve=curve,
-                                           gauss_markov=gauss_markov, stabilise=not feats.features)
+                                           gauss_markov=gauss_markov, stabilise=f_avar < FEATURE_SHARE * avar)
         if window.first > 0:
             reason = f"the model cannot describe them (leave-out test, chi2 drop per point > {window.penalty:.1f})"
             if signature.filtered:

@@ -25,9 +25,9 @@ one point later: the two are nested estimates, efficient under the model, so the
 variance ``var_b - var_a`` (Hausman, Econometrica 46, 1978), and ``(c_a - c_b)**2 / (var_b - var_a)`` (c = N**2)
 is chi2(1) under the model. Above its 5 % quantile the start moves one point later and the test is repeated.
 On a curve the model describes the window moves with probability 0.05 (by one point, which keeps N unbiased).
-The statistic's variance is the model's: `imuavar.fit._auto.fit_real` does not apply the test to a curve with
-spectral features taken out, whose points near the features also carry the error of that subtraction (on
-the ADIS16405 accelerometers it moved every window, ax's N by 10 %).
+The statistic's variance is the model's: `imuavar.fit._auto.fit_real` does not test at points where spectral
+features taken out reach 1 % of the curve, which also carry the error of that subtraction (there it moved
+every ADIS16405 accelerometer window, ax's N by 10 %).
 
 **Misfit.** In the chosen window the fit is a misfit when its chi-squared test fails (``p < 1e-3``) or the
 model leaves the data's 99 % confidence band (per point, from the EDF) at two or more neighbouring points
@@ -194,7 +194,7 @@ def make_curve(result, avar: np.ndarray, *, names=("Q", "N", "B", "K", "R"), alp
 
 def choose_window(result, avar: np.ndarray, *, names=("Q", "N", "B", "K", "R"), alpha_data=None,
                   alpha: float = 0.05, min_points: int = 8, gauss_markov: bool | None = None,
-                  curve: _Curve | None = None, stabilise: bool = True) -> WindowChoice:
+                  curve: _Curve | None = None, stabilise: bool | np.ndarray = True) -> WindowChoice:
     """Choose the fitted window of one axis' curve by the leave-out rule of the module docstring.
 
     Parameters
@@ -213,6 +213,9 @@ def choose_window(result, avar: np.ndarray, *, names=("Q", "N", "B", "K", "R"), 
         Fewest points the window keeps.
     gauss_markov : bool, optional
         True/False forces the Gauss-Markov term in or out; None (default) tests for it in the chosen window.
+    stabilise : bool or ndarray of bool
+        Apply the stability step (module docstring); an array says at which points it may test (a start is
+        moved past point ``a`` only where ``stabilise[a]``).
     """
     tau = np.asarray(result.tau, float)
     if curve is None:
@@ -255,8 +258,9 @@ def choose_window(result, avar: np.ndarray, *, names=("Q", "N", "B", "K", "R"), 
         else:
             delta = screen
     moves, stat = 0, math.nan
-    if stabilise:
-        moves, stat, moved = _stabilise(curve, first, last, use_gm, n - min_points)
+    if np.any(stabilise):
+        testable = np.broadcast_to(np.asarray(stabilise, bool), (n,))
+        moves, stat, moved = _stabilise(curve, first, last, use_gm, n - min_points, testable)
         if moves:
             first = moved
             chi2, dof, _ = curve.chi2(first, last, gauss_markov=use_gm)
@@ -275,8 +279,8 @@ def _white_coefficient(curve: _Curve, first: int, last: int, gauss_markov: bool)
     return float(state.c[k]), float(state.cov_c[k, k])
 
 
-def _stabilise(curve: _Curve, first: int, last: int, gauss_markov: bool, a_limit: int
-               ) -> tuple[int, float, int]:
+def _stabilise(curve: _Curve, first: int, last: int, gauss_markov: bool, a_limit: int,
+               testable: np.ndarray | None = None) -> tuple[int, float, int]:
     """The stability step of the window rule (module docstring): while N**2 from ``[first, last]`` and from
     ``[first + 1, last]`` differ by more than sampling allows nested estimates (Hausman's statistic
     ``(c_a - c_b)**2 / (var_b - var_a)`` above the chi2(1) quantile at `STABILITY_ALPHA`), start one point
@@ -284,7 +288,7 @@ def _stabilise(curve: _Curve, first: int, last: int, gauss_markov: bool, a_limit
     crit = float(scipy.stats.chi2.isf(STABILITY_ALPHA, 1))
     here = _white_coefficient(curve, first, last, gauss_markov)
     start, stat = first, math.nan
-    while here is not None and start + 1 <= a_limit:
+    while here is not None and start + 1 <= a_limit and (testable is None or testable[start]):
         nxt = _white_coefficient(curve, start + 1, last, gauss_markov)
         if nxt is None or nxt[1] <= here[1]:
             break
