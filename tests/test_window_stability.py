@@ -56,6 +56,10 @@ def test_moves_past_a_resonance_tail_the_leave_out_test_keeps(grid):
     assert (c_a - c_b) ** 2 / (v_b - v_a) > scipy.stats.chi2.isf(_window.STABILITY_ALPHA, 1)
     assert stable.stability_moves >= 1 and stable.first == plain.first + stable.stability_moves
     assert stable.stability_stat <= scipy.stats.chi2.isf(_window.STABILITY_ALPHA, 1)
+    # where the caller says a point cannot be tested (fit_real: spectral features taken out matter there), no move
+    masked = np.ones(grid.tau.size, bool)
+    masked[plain.first] = False
+    assert _window.choose_window(grid, avar, stabilise=masked).first == plain.first
     for first in range(stable.first, stable.first + 4):
         later = _window.WindowChoice(first, stable.last, 0.0, 0.0, 0.0, 0, 0.0, np.zeros(0))
         assert abs(_n_z(grid, avar, later, truth)) < 0.5, grid.tau[first]
