@@ -7,9 +7,9 @@ import math
 
 import numpy as np
 import pytest
-import scipy.stats
 
 from imuavar import allan_variance
+from imuavar._distributions import chi2_isf
 from imuavar.fit import _window
 from imuavar.sensor_effects import Resonance, SensorEffects
 from imuavar.simulate import NoiseModel
@@ -53,9 +53,9 @@ def test_moves_past_a_resonance_tail_the_leave_out_test_keeps(grid):
     curve = _window.make_curve(grid, avar)
     (c_a, v_a), (c_b, v_b) = (_window._white_coefficient(curve, a, plain.last, False)
                               for a in (plain.first, plain.first + 1))
-    assert (c_a - c_b) ** 2 / (v_b - v_a) > scipy.stats.chi2.isf(_window.STABILITY_ALPHA, 1)
+    assert (c_a - c_b) ** 2 / (v_b - v_a) > chi2_isf(_window.STABILITY_ALPHA, 1)
     assert stable.stability_moves >= 1 and stable.first == plain.first + stable.stability_moves
-    assert stable.stability_stat <= scipy.stats.chi2.isf(_window.STABILITY_ALPHA, 1)
+    assert stable.stability_stat <= chi2_isf(_window.STABILITY_ALPHA, 1)
     # where the caller says a point cannot be tested (fit_real: spectral features taken out matter there), no move
     masked = np.ones(grid.tau.size, bool)
     masked[plain.first] = False

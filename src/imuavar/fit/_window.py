@@ -285,7 +285,7 @@ def _stabilise(curve: _Curve, first: int, last: int, gauss_markov: bool, a_limit
     ``[first + 1, last]`` differ by more than sampling allows nested estimates (Hausman's statistic
     ``(c_a - c_b)**2 / (var_b - var_a)`` above the chi2(1) quantile at `STABILITY_ALPHA`), start one point
     later. Returns the number of points moved, the last statistic and the new first index."""
-    crit = float(scipy.stats.chi2.isf(STABILITY_ALPHA, 1))
+    crit = float(chi2_isf(STABILITY_ALPHA, 1))
     here = _white_coefficient(curve, first, last, gauss_markov)
     start, stat = first, math.nan
     while here is not None and start + 1 <= a_limit and (testable is None or testable[start]):
