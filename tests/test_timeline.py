@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from _stamps import PATTERNS, rounded, sample_times, usb_packets
-from imuavar import timeline
+from imuavar import _envelope, timeline
 from imuavar.timeline import GapError, TimeOptions, analyze, infer_unit, regularize
 
 
@@ -280,6 +280,7 @@ def test_regularize_messages_in_full_and_the_error_keeps_the_timeline():
         regularize({"gz": np.zeros(1001)}, back, TimeOptions(on_gap="interpolate", max_gap=5), source="b.csv")
     assert str(err.value) == f"b.csv: --on-gap interpolate cannot fill a step back: {back.gaps[0].describe()}; " \
                              f"use --on-gap segments"
+    assert err.value.timeline is back
     # gap-free: the columns back as they are, slots 0..n-1, one segment
     clean = analyze(np.arange(300) / 100.0, unit="s")
     out, slots, segments, inserted = regularize({"gz": np.ones(300)}, clean, TimeOptions())
@@ -309,6 +310,16 @@ def test_slots_are_written_into_a_given_buffer(n):
     (np.zeros(10) + 5, 0.0, ("s", "assumed (the stamps do not advance)")),
     (1.7e9 + np.arange(5) * 0.01, None, ("s", "inferred: epoch time stamps")),
     (np.array([946_684_800.0, 946_684_801.0]), None, ("s", "inferred: epoch time stamps")),  # 2000-01-01
+    (np.array([4_102_444_800.0, 4_102_444_801.0]), None, ("s", "inferred: epoch time stamps")),  # 2100-01-01
+    # the core band's edges are inside it: 2000 Hz in ms is core (2 Hz in s only wide)
+    (np.arange(0, 100, 0.5), 0.5,
+     ("ms", "inferred from the spacing (2000 Hz); 2 Hz in s would also be possible: --time-unit sets it")),
+    (np.arange(0, 100, 2 / 3), 2 / 3,
+     ("ms", "inferred from the spacing (1500 Hz); 1.5 Hz in s would also be possible: --time-unit sets it")),
+    # no unit in the core band: the wide band's last (fastest) unit, both named
+    (np.arange(10) * 0.2, 0.2, ("ms", "inferred from the spacing (5 Hz in s, 5000 Hz in ms; --time-unit sets it)")),
+    (np.arange(10) * 2e-4, 2e-4, ("s", "inferred from the spacing (5000 Hz in s; --time-unit sets it)")),
+    (np.arange(10) * 1e-5, 1e-5, ("s", "assumed: no unit gives an IMU rate (1e+05 per unit); --time-unit sets it")),
 ])
 def test_infer_unit_says_how_in_full(stamps, period, expected):
     assert infer_unit(stamps, period=period) == expected
@@ -365,3 +376,64 @@ def test_a_step_at_either_end_of_the_record_is_placed_exactly(at, shift):
     tl = analyze(_stamps_with_a_step(3000, at, shift), unit="s")
     assert [(g.index, g.missing) for g in tl.gaps] == [(at, shift)]
     assert tl.segments == ((0, at), (at, 3000))
+
+
+def test_options_messages_in_full_and_the_combinations_they_allow():
+    with pytest.raises(ValueError) as err:
+        TimeOptions(on_gap="interpolate")
+    assert str(err.value) == "--on-gap interpolate needs --max-gap N (the largest gap to fill, in samples)"
+    with pytest.raises(ValueError) as err:
+        TimeOptions(ignore=True, unit="ms")
+    assert str(err.value) == "--ignore-time contradicts --time-column/--time-unit"
+    # only --ignore-time together with a time column or unit contradicts itself
+    assert TimeOptions(column="t", unit="ms").unit == "ms" and TimeOptions(ignore=True).ignore
+
+
+def test_to_dict_has_every_field_and_survives_json_unchanged():
+    import json
+    from dataclasses import fields
+
+    tl, _ = _gapped()
+    d = tl.to_dict()
+    assert set(d) == {f.name for f in fields(timeline.Timeline)}
+    assert json.loads(json.dumps(d)) == d  # plain lists and dicts only: JSON gives back the same
+
+
+def test_jitter_statement_gives_the_intervals_and_deviations_in_ms_and_the_largest_in_periods():
+    tl = timeline.Timeline(fs=100.0, fs_source="the line", fs_line=100.0, unit="s", unit_source="given",
+                           n_samples=10, interval_median_s=1.234e-3, interval_mean_s=10.06e-3, interval_max_s=0.25,
+                           jitter_median_s=2.5e-3, jitter_p99_s=87.5e-3, jitter_max_s=0.123)
+    assert tl.jitter_statement() == (
+        "time stamps (s, given): a line at 100 Hz; intervals median 1.23 ms, mean 10.1 ms, max 250 ms; deviation "
+        "from the line median 2.5 ms, p99 87.5 ms, max 123 ms (12.3 periods: host stamps that jitter or come in "
+        "bursts; the rate is the line's slope, not the median interval)")
+
+
+def test_duplicates_are_described_with_their_count_and_first_place():
+    # a 1 kHz sensor stamped by a 2 ms clock: every second interval has zero length, the first after sample 0
+    t = np.floor(np.arange(1000) / 2) * 0.002
+    for first_line, place in ((None, "sample 1"), (2, "sample 1, line 3")):
+        tl = analyze(t, unit="s", first_line=first_line)
+        assert (tl.n_duplicates, tl.first_duplicate, tl.gaps) == (500, 1, ())
+        assert f"500 duplicate time stamp(s), the first at {place}" in tl.describe()
+
+
+def test_five_gaps_are_all_listed_without_a_count_of_more():
+    t = np.delete(np.arange(3000) / 100.0, [100, 300, 500, 700, 900])
+    assert analyze(t, unit="s").describe() == ["5 gap(s) in the time stamps, 5 sample(s) missing: "
+                                               "1 sample(s) missing before t = 1.01 s (sample 100); "
+                                               "1 sample(s) missing before t = 3.01 s (sample 299); "
+                                               "1 sample(s) missing before t = 5.01 s (sample 498); "
+                                               "1 sample(s) missing before t = 7.01 s (sample 697); "
+                                               "1 sample(s) missing before t = 9.01 s (sample 896)"]
+
+
+def test_slots_of_a_gapped_log_fill_the_given_buffer_and_the_filled_grid_is_float64():
+    tl, values = _gapped()
+    buffer = np.full(597, -1.0)
+    _, slots, _, _ = regularize(values, tl, TimeOptions(on_gap="segments"), out=buffer)
+    assert slots is buffer
+    np.testing.assert_array_equal(slots, np.delete(np.arange(600.0), [200, 201, 400]))
+    _, grid, _, _ = regularize(values, tl, TimeOptions(on_gap="interpolate", max_gap=2))
+    assert grid.dtype == np.float64
+    np.testing.assert_array_equal(grid, np.arange(600.0))
