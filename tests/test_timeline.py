@@ -437,3 +437,45 @@ def test_slots_of_a_gapped_log_fill_the_given_buffer_and_the_filled_grid_is_floa
     _, grid, _, _ = regularize(values, tl, TimeOptions(on_gap="interpolate", max_gap=2))
     assert grid.dtype == np.float64
     np.testing.assert_array_equal(grid, np.arange(600.0))
+
+
+@pytest.mark.parametrize("width", [1, 2, 3, 4, 7])
+def test_envelope_jumps_are_the_future_window_minimum_less_the_past_one(width):
+    # the definition, window by window: for the interval k -> k+1, min z[k+1 : k+1+W] - min z[k+1-W : k+1], each
+    # window moved inside the record where it would run past an end
+    z = np.random.default_rng(width).normal(size=23).astype(np.float32) * 3
+    n = z.size
+    np.testing.assert_array_equal(_envelope._window_minima(z, width),
+                                  [z[j: j + width].min() for j in range(n - width + 1)])
+    future = [z[min(k + 1, n - width): min(k + 1, n - width) + width].min() for k in range(n - 1)]
+    past = [z[max(k + 1 - width, 0): max(k + 1 - width, 0) + width].min() for k in range(n - 1)]
+    np.testing.assert_allclose(_envelope._envelope_jumps(z, width), np.subtract(future, past), rtol=0, atol=1e-6)
+
+
+def test_deviations_are_periods_from_the_line_in_every_block():
+    t = np.sort(np.random.default_rng(2).uniform(0, 1, size=50)) * 50 / 99.37
+    expected = t * 99.37 - np.arange(50)
+    for block in (7, 50, 1 << 20):
+        np.testing.assert_allclose(_envelope.deviations(t, 1 / 99.37, block=block), expected, rtol=0, atol=1e-5)
+
+
+@pytest.mark.parametrize("steps, width, expected", [
+    ({100: 2, 110: 3}, 10, {100: 2, 110: 3}),   # `width` apart: two gaps
+    ({100: 2, 109: 3}, 10, {109: 5}),           # closer: one, at the larger
+    ({100: 3, 109: 2}, 10, {100: 5}),
+    ({100: 1, 103: 1}, 10, {103: 2}),           # equal sizes: at the later
+    ({100: 2, 104: -2}, 10, {}),                 # a rise and a fall of the same size cancel
+    ({100: 2, 104: -1}, 10, {100: 2, 104: -1}),  # of different sizes they do not (neither merge)
+    ({100: -1, 104: -2}, 10, {104: -3}),         # steps back merge like gaps
+])
+def test_consolidate_merges_steps_closer_than_the_window(steps, width, expected):
+    assert _envelope._consolidate(steps, width) == expected
+
+
+def test_more_gaps_than_one_round_corrects_one_by_one_are_all_exact():
+    # 20 gaps of 1 to 4 samples on clean stamps, all found in the first round
+    drops = [(300 * (i + 1), 1 + i % 4) for i in range(20)]
+    t = sample_times(7000, 100.0, drops) + 1e-6 * np.sin(np.arange(7000))
+    tl = analyze(t, unit="s")
+    assert [(g.index, g.missing) for g in tl.gaps] == _expected(drops)
+    assert tl.fs == pytest.approx(100.0, rel=1e-7)
