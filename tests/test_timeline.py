@@ -376,6 +376,8 @@ def test_a_step_at_either_end_of_the_record_is_placed_exactly(at, shift):
     tl = analyze(_stamps_with_a_step(3000, at, shift), unit="s")
     assert [(g.index, g.missing) for g in tl.gaps] == [(at, shift)]
     assert tl.segments == ((0, at), (at, 3000))
+    # every stamp, also one alone in its segment, lies on the stepped line to its 1e-3-period wiggle
+    assert tl.jitter_max_s * 100.0 < 2e-3
 
 
 def test_options_messages_in_full_and_the_combinations_they_allow():
@@ -467,6 +469,7 @@ def test_deviations_are_periods_from_the_line_in_every_block():
     ({100: 2, 104: -2}, 10, {}),                 # a rise and a fall of the same size cancel
     ({100: 2, 104: -1}, 10, {100: 2, 104: -1}),  # of different sizes they do not (neither merge)
     ({100: -1, 104: -2}, 10, {104: -3}),         # steps back merge like gaps
+    ({100: 2, 109: 3, 300: 1}, 10, {109: 5, 300: 1}),
 ])
 def test_consolidate_merges_steps_closer_than_the_window(steps, width, expected):
     assert _envelope._consolidate(steps, width) == expected
@@ -479,3 +482,45 @@ def test_more_gaps_than_one_round_corrects_one_by_one_are_all_exact():
     tl = analyze(t, unit="s")
     assert [(g.index, g.missing) for g in tl.gaps] == _expected(drops)
     assert tl.fs == pytest.approx(100.0, rel=1e-7)
+
+
+def _segment_lstsq(t, steps):
+    """The common slope and each segment's residuals, by least squares on a design matrix: one column of slots,
+    one intercept column per segment (the reference for `line_fit`)."""
+    n = t.size
+    cuts = _envelope.segments(n, steps)
+    slot = np.arange(n) + np.cumsum([steps.get(k - 1, 0) for k in range(n)])
+    design = np.zeros((n, 1 + len(cuts)))
+    design[:, 0] = slot
+    for j, (a, b) in enumerate(cuts):
+        design[a:b, 1 + j] = 1.0
+    coef = np.linalg.lstsq(design, t, rcond=None)[0]
+    return coef[0], t - design @ coef
+
+
+def test_line_fit_is_the_least_squares_common_slope_with_one_intercept_per_segment():
+    rng = np.random.default_rng(4)
+    steps = {9: 3, 11: -1, 30: 2}  # segments of 10, 2, 19 and 9 samples
+    t = (np.arange(40) + np.cumsum([steps.get(k - 1, 0) for k in range(40)])) / 100.0 + rng.normal(0, 1e-3, 40)
+    slope, resid = _envelope.line_fit(t, steps, residuals=True)
+    want_slope, want_resid = _segment_lstsq(t, steps)
+    assert slope == pytest.approx(want_slope, rel=1e-12)
+    np.testing.assert_allclose(resid, want_resid, rtol=0, atol=1e-12)
+    assert _envelope.line_fit(t, steps) == (slope, None)
+    # two segments of two samples (a sum of squares of 1/2 + 1/2)
+    t4 = np.array([0.0, 0.0101, 0.0399, 0.05])
+    assert _envelope.line_fit(t4, {1: 2})[0] == pytest.approx(_segment_lstsq(t4, {1: 2})[0], rel=1e-12)
+    with pytest.raises(ValueError) as err:
+        _envelope.line_fit(np.array([0.0, 0.02, 0.05]), {0: 1, 1: 1})
+    assert str(err.value) == "no two consecutive time stamps between gaps to fit a rate to"
+
+
+def test_line_fit_sums_over_every_block_of_a_long_segment():
+    n = (1 << 20) + 5000
+    steps = {1000: 3}  # the second segment is longer than a block
+    slots = np.arange(n, dtype=np.float64)
+    slots[1001:] += 3
+    t = slots / 200.0 + 1e-4 * np.sin(slots)
+    slope, resid = _envelope.line_fit(t, steps, residuals=True)
+    assert slope == pytest.approx(1 / 200.0, rel=1e-9)
+    assert np.abs(resid).max() == pytest.approx(1e-4, rel=1e-3)
