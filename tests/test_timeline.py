@@ -524,3 +524,33 @@ def test_line_fit_sums_over_every_block_of_a_long_segment():
     slope, resid = _envelope.line_fit(t, steps, residuals=True)
     assert slope == pytest.approx(1 / 200.0, rel=1e-9)
     assert np.abs(resid).max() == pytest.approx(1e-4, rel=1e-3)
+
+
+def test_two_stamps_are_enough_and_fewer_or_a_table_are_refused():
+    tl = analyze(np.array([5.0, 5.01]), unit="s")
+    assert tl.fs == pytest.approx(100.0) and tl.interval_median_s == pytest.approx(0.01) and tl.gaps == ()
+    for bad, count in ((np.array([5.0]), 1), (np.arange(4.0).reshape(2, 2), 4)):
+        with pytest.raises(ValueError) as err:
+            analyze(bad, unit="s")
+        assert str(err.value) == f"need at least two time stamps, got {count}"
+
+
+def test_stamps_are_not_overwritten_unless_allowed():
+    t = np.arange(10, 2010) / 100.0
+    kept = t.copy()
+    analyze(t, unit="s")
+    np.testing.assert_array_equal(t, kept)
+    analyze(t, unit="s", overwrite=True)  # may reuse the column: s from the first stamp
+    np.testing.assert_allclose(t, kept - kept[0], rtol=0, atol=1e-12)
+
+
+def test_order_stats_are_lower_order_statistics_and_leave_the_input_unless_in_place():
+    x = np.array([5.0, 1.0, 4.0, 2.0, 3.0])
+    assert timeline._order_stats(x, (0.5, 0.999, 0.0)) == (3.0, 4.0, 1.0)  # ranks 2, 3 and 0 of 0..4
+    np.testing.assert_array_equal(x, [5.0, 1.0, 4.0, 2.0, 3.0])
+    assert timeline._order_stats(np.array([7.0]), (0.5,)) == (7.0,)
+
+
+@pytest.mark.parametrize("pause, width", [(0.004, 4), (0.01, 4), (0.0101, 8), (0.025, 12), (0.25, 100)])
+def test_window_is_four_times_the_longest_pause_in_whole_periods(pause, width):
+    assert _envelope.window_width(pause, 0.01) == width
