@@ -554,3 +554,46 @@ def test_order_stats_are_lower_order_statistics_and_leave_the_input_unless_in_pl
 @pytest.mark.parametrize("pause, width", [(0.004, 4), (0.01, 4), (0.0101, 8), (0.025, 12), (0.25, 100)])
 def test_window_is_four_times_the_longest_pause_in_whole_periods(pause, width):
     assert _envelope.window_width(pause, 0.01) == width
+
+
+def _first_step(z, width):
+    """`_place_step` on the first flagged run of the deviations `z` (periods), as `find_steps`' first round."""
+    z = np.asarray(z, dtype=np.float32)
+    jumps = _envelope._envelope_jumps(z, width)
+    flagged = np.flatnonzero(np.abs(jumps) > _envelope.STEP_THRESHOLD)
+    return _envelope._place_step(z, jumps, int(flagged[0]), width)
+
+
+def _z(at, shift, burst=(), others=None, n=120):
+    z = np.where(np.arange(n) >= at, float(shift), 0.0)
+    z[at: at + len(burst)] = burst
+    for k, value in (others or {}).items():
+        z[k] = value
+    return z
+
+
+# The rule of `_place_step` (window 8): the floor f0 is the minimum of the 8 samples up to the flagged run (which
+# starts where the future window first reaches the new floor); a rise by m follows the last sample below
+# f0 + m - 1/2 and precedes the next one at most f0 + m + 1/2, a fall precedes the first sample below f0 - 1/2
+# and follows the last one at most f0 + 1/2 before it; in between (a burst) the step is at the largest interval
+# (for a fall the most negative). Returned: (k, m), the step between samples k and k + 1.
+@pytest.mark.parametrize("z, expected", [
+    # a fall by 2 whose first sample below the old floor is 60, and sample 59 still on it (0.45 late then 0.45
+    # early): the step is 59 -> 60, although 58 -> 59 falls further
+    (_z(60, -2, [-0.55], {58: 0.45, 59: -0.45}), (59, -2)),
+    # inside a burst (0.9 and 3.8 periods late on the old line, then 0.6): the most negative interval
+    (_z(60, -2, [0.9, 3.8, 0.6, -0.6]), (61, -2)),
+    # the floor is the window's minimum: -0.45 at its first sample (46) makes -0.8 at 60 still on the old floor
+    (_z(60, -2, [-0.8], {46: -0.45}), (60, -2)),
+    # ... and neither the sample before the window (44) nor the one after the run's start (53) counts
+    (_z(60, -2, [-0.8], {44: -0.45}), (59, -2)),
+    (_z(60, -2, [-0.7], {53: -0.45}), (59, -2)),
+    # a rise by 1 in a burst: from the last sample below 1/2 (57) to the next one at most 3/2 (60), the largest
+    (_z(58, 1, [1.6, 6.0], {57: 0.4}), (58, 1)),
+    # a rise by 3 whose first sample (60) is on the new floor: the step is 59 -> 60, not the burst's next jump
+    (_z(60, 3, [3.2, 7.6]), (59, 3)),
+    # a rise by 3 and, 18 samples later, a fall back (rows repeated): the rise is placed within its window
+    (_z(60, 3, [], {k: 0.0 for k in range(78, 120)}), (59, 3)),
+])
+def test_a_step_is_placed_by_the_floor_rule(z, expected):
+    assert _first_step(z, 8) == expected
