@@ -67,6 +67,9 @@ def test_clean_stamps_give_exact_gap_place_and_count(missing):
     t = np.delete(np.arange(2000) / 250.0, range(700, 700 + missing)) + 1e-6 * np.sin(np.arange(2000 - missing))
     tl = analyze(t, unit="s", first_line=2)
     assert [(g.index, g.missing, g.line) for g in tl.gaps] == [(700, missing, 702)]
+    # the window is four longest pauses, the 99.9th percentile of the intervals: a period (two, rounded up
+    # with the wiggle), not the gap's interval of missing + 1 periods
+    assert tl.window <= 8
     assert tl.gaps[0].time_s == pytest.approx((700 + missing) / 250.0, abs=1e-5)
     assert tl.segments == ((0, 700), (700, 2000 - missing))
     assert tl.fs == pytest.approx(250.0, rel=1e-7)
@@ -412,12 +415,15 @@ def test_jitter_statement_gives_the_intervals_and_deviations_in_ms_and_the_large
 
 
 def test_duplicates_are_described_with_their_count_and_first_place():
-    # a 1 kHz sensor stamped by a 2 ms clock: every second interval has zero length, the first after sample 0
-    t = np.floor(np.arange(1000) / 2) * 0.002
-    for first_line, place in ((None, "sample 1"), (2, "sample 1, line 3")):
+    # a 1 kHz sensor stamped by a 2 ms clock: intervals 1 -> 2, 3 -> 4, ... have zero length (none goes back)
+    t = np.floor((np.arange(1000) + 1) / 2) * 0.002
+    for first_line, place in ((None, "sample 2"), (2, "sample 2, line 4")):
         tl = analyze(t, unit="s", first_line=first_line)
-        assert (tl.n_duplicates, tl.first_duplicate, tl.gaps) == (500, 1, ())
-        assert f"500 duplicate time stamp(s), the first at {place}" in tl.describe()
+        assert (tl.n_duplicates, tl.first_duplicate, tl.gaps) == (499, 2, ())
+        assert (tl.n_backwards, tl.first_backward) == (0, None)
+        assert f"499 duplicate time stamp(s), the first at {place}" in tl.describe()
+    clean = analyze(np.arange(100) / 100.0, unit="s")
+    assert (clean.n_duplicates, clean.first_duplicate, clean.n_backwards, clean.first_backward) == (0, None, 0, None)
 
 
 def test_five_gaps_are_all_listed_without_a_count_of_more():
@@ -540,8 +546,11 @@ def test_stamps_are_not_overwritten_unless_allowed():
     kept = t.copy()
     analyze(t, unit="s")
     np.testing.assert_array_equal(t, kept)
-    analyze(t, unit="s", overwrite=True)  # may reuse the column: s from the first stamp
+    reused = analyze(t, unit="s", overwrite=True)  # may reuse the column: s from the first stamp
     np.testing.assert_allclose(t, kept - kept[0], rtol=0, atol=1e-12)
+    assert reused == analyze(kept, unit="s")
+    epoch_ns = np.int64(1_700_000_000_000_000_000) + np.arange(1000, dtype=np.int64) * 5_000_000
+    assert analyze(epoch_ns.copy(), overwrite=True) == analyze(epoch_ns)  # integers are never reused
 
 
 def test_order_stats_are_lower_order_statistics_and_leave_the_input_unless_in_place():
@@ -597,3 +606,50 @@ def _z(at, shift, burst=(), others=None, n=120):
 ])
 def test_a_step_is_placed_by_the_floor_rule(z, expected):
     assert _first_step(z, 8) == expected
+
+
+def test_every_field_of_an_analysis_with_a_gap_and_an_early_stamp():
+    t = 1000.0 + np.delete(np.arange(1002) / 100.0, [300, 301])
+    t[600] -= 0.003  # 0.3 periods early
+    tl = analyze(t, unit="s", first_line=2)
+    assert (tl.fs_source, tl.unit, tl.unit_source, tl.n_samples, tl.first_line, tl.notes) == (
+        "the slope of the line through the time stamps", "s", "given (--time-unit)", 1000, 2, ())
+    assert tl.fs == tl.fs_line == pytest.approx(100.0, rel=1e-5)
+    assert tl.duration_s == pytest.approx(10.01, abs=1e-9)
+    assert (tl.interval_median_s, tl.interval_max_s) == (pytest.approx(0.01), pytest.approx(0.03))
+    assert tl.interval_mean_s == pytest.approx(10.01 / 999)
+    # deviations from the line are absolute: the early stamp is the largest, the median and p99 are the line's
+    # own shift by the early stamp (a few 1e-6 periods)
+    assert tl.jitter_max_s * 100 == pytest.approx(0.3, abs=1e-3)
+    assert tl.jitter_median_s * 100 < 1e-3 and tl.jitter_p99_s * 100 < 1e-3
+    assert [(g.index, g.missing, g.line, g.time_s) for g in tl.gaps] == [(300, 2, 302, pytest.approx(3.02))]
+
+
+@pytest.mark.parametrize("stamps, name, unit, fs, note", [
+    (np.arange(3000) * 10.0, "time_us", "us", 1e5, None),  # the column's name decides
+    (np.arange(3000) * 10.0, "time", "ms", 100.0, None),  # one unit gives an IMU rate: no note
+    (np.arange(3000) * 1.0, "time", "ms", 1000.0,
+     "time unit ms: inferred from the spacing (1000 Hz); 1 Hz in s would also be possible: --time-unit sets it"),
+    (np.arange(3000) * 0.2, "time", "ms", 5000.0,
+     "time unit ms: inferred from the spacing (5 Hz in s, 5000 Hz in ms; --time-unit sets it)"),
+])
+def test_an_inferred_unit_is_noted_when_another_would_do(stamps, name, unit, fs, note):
+    tl = analyze(stamps, name=name)
+    assert tl.unit == unit and tl.fs == pytest.approx(fs, rel=1e-9)
+    assert tl.notes == (() if note is None else (note,))
+
+
+@pytest.mark.parametrize("stamps, unit, note", [
+    (np.arange(3000) * 5.0, "ms", None),                        # 200 Hz
+    (np.arange(300) * 2.0, "s", None),                          # 0.5 Hz: slow, but an IMU rate
+    (np.arange(3000) * 1e-7, "s", "the stamps imply 1e+07 Hz in s, not an IMU rate: check --time-unit"),
+    (np.arange(300) * 200.0, "s", "the stamps imply 0.005 Hz in s, not an IMU rate: check --time-unit"),
+])
+def test_a_rate_outside_0_01_hz_to_1_mhz_is_noted(stamps, unit, note):
+    assert analyze(stamps, unit=unit).notes == (() if note is None else (note,))
+
+
+def test_stamps_that_never_advance_message_in_full():
+    with pytest.raises(ValueError) as err:
+        analyze(np.zeros(100))
+    assert str(err.value) == "the time stamps do not advance (most are equal); use --ignore-time with --fs"
