@@ -653,3 +653,15 @@ def test_stamps_that_never_advance_message_in_full():
     with pytest.raises(ValueError) as err:
         analyze(np.zeros(100))
     assert str(err.value) == "the time stamps do not advance (most are equal); use --ignore-time with --fs"
+
+
+def test_given_fs_within_a_thousandth_is_silent_within_5_percent_noted_beyond_an_error():
+    t = np.arange(5000) / 99.37
+    close = analyze(t, unit="s", fs=99.4)  # 0.03 % off: no note
+    assert (close.fs, close.fs_source, close.notes) == (99.4, "--fs", ())
+    assert analyze(t, unit="s", fs=100.0).notes == (
+        "--fs 100 Hz used, but the time stamps advance at 99.37 Hz (+0.63 %)",)
+    with pytest.raises(ValueError) as err:
+        analyze(t, unit="s", fs=110.0)  # 10.7 % off
+    assert str(err.value) == ("--fs 110 Hz contradicts the time stamps, which advance at 99.37 Hz (unit s, given "
+                              "(--time-unit)); check --time-unit, or use --ignore-time")
