@@ -665,3 +665,18 @@ def test_given_fs_within_a_thousandth_is_silent_within_5_percent_noted_beyond_an
         analyze(t, unit="s", fs=110.0)  # 10.7 % off
     assert str(err.value) == ("--fs 110 Hz contradicts the time stamps, which advance at 99.37 Hz (unit s, given "
                               "(--time-unit)); check --time-unit, or use --ignore-time")
+
+
+def test_robust_period_is_the_period_not_the_mean_interval_and_takes_a_ramp():
+    k = np.arange(10_000)
+    t = np.delete(k, k[::50]) / 100.0  # 2 % of the samples missing: the mean interval is 2 % long
+    assert _envelope.robust_period(t) == pytest.approx(0.01, rel=1e-9)
+    # with `ramp`, the stamps are taken as stamps[k] + ramp * k
+    assert _envelope.robust_period(t - 0.004 * np.arange(t.size), ramp=0.004) == pytest.approx(0.01, rel=1e-9)
+    assert _envelope.robust_period(np.zeros(100), ramp=1.0) == pytest.approx(1.0)
+    assert np.isnan(_envelope.robust_period(np.zeros(100)))
+    # subsampled to at most `max_pairs` spans per lag: still the period, to the jitter's band (0.4 periods) over
+    # the longest lag tried, 512 samples
+    jittered = np.arange(5000) / 100.0 + np.random.default_rng(6).uniform(0, 0.004, 5000)
+    for max_pairs in (7, 333, 200_000):
+        assert _envelope.robust_period(jittered, max_pairs=max_pairs) == pytest.approx(0.01, rel=0.4 / 512)
