@@ -680,3 +680,10 @@ def test_robust_period_is_the_period_not_the_mean_interval_and_takes_a_ramp():
     jittered = np.arange(5000) / 100.0 + np.random.default_rng(6).uniform(0, 0.004, 5000)
     for max_pairs in (7, 333, 200_000):
         assert _envelope.robust_period(jittered, max_pairs=max_pairs) == pytest.approx(0.01, rel=0.4 / 512)
+
+
+@pytest.mark.parametrize("n, at, missing", [(9, 4, 1), (11, 6, 1), (12, 6, 2), (16, 8, 3), (40, 20, 2)])
+def test_a_gap_in_a_record_shorter_than_four_windows_is_found(n, at, missing):
+    # the window cannot double past a quarter of the record: the steps found at the last window are the answer
+    t = np.delete(np.arange(n + missing) / 100.0, range(at, at + missing))
+    assert [(g.index, g.missing) for g in analyze(t, unit="s").gaps] == [(at, missing)]
