@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from _stamps import PATTERNS, rounded, sample_times, usb_packets
+from _stamps import PATTERNS, rounded, sample_times, serial_queue, usb_packets
 from imuavar import _envelope, timeline
 from imuavar.timeline import GapError, TimeOptions, analyze, infer_unit, regularize
 
@@ -687,3 +687,14 @@ def test_a_gap_in_a_record_shorter_than_four_windows_is_found(n, at, missing):
     # the window cannot double past a quarter of the record: the steps found at the last window are the answer
     t = np.delete(np.arange(n + missing) / 100.0, range(at, at + missing))
     assert [(g.index, g.missing) for g in analyze(t, unit="s").gaps] == [(at, missing)]
+
+
+@pytest.mark.parametrize("make", [usb_packets, serial_queue])
+@pytest.mark.parametrize("start", [1.001, 0.999])
+def test_the_envelope_refines_a_rough_period_to_a_period_over_the_span(make, start):
+    # the window minima are free of the bursts: their slope is the line's to about one period over the span
+    # (here 20,000 periods), from a start 1e-3 off (a median over bursty spans is ~4e-4 off on usb_packets)
+    fs = 99.37
+    t = make(sample_times(20_000, fs), np.random.default_rng(1))
+    refined = _envelope._envelope_period(t - t[0], start / fs, 100)
+    assert abs(refined * fs - 1) <= 1 / 20_000
