@@ -698,3 +698,13 @@ def test_the_envelope_refines_a_rough_period_to_a_period_over_the_span(make, sta
     t = make(sample_times(20_000, fs), np.random.default_rng(1))
     refined = _envelope._envelope_period(t - t[0], start / fs, 100)
     assert abs(refined * fs - 1) <= 1 / 20_000
+
+
+def test_jitter_median_and_p99_are_those_of_the_absolute_deviation():
+    # deviations 0.1 sin(u) periods with u equidistributed (golden-angle steps): |sin u| has the quantiles
+    # sin(q pi / 2), so the median is 0.1 sin(pi / 4) and the 99th percentile 0.1 sin(0.99 pi / 2)
+    k = np.arange(20_000)
+    tl = analyze((k + 0.1 * np.sin(2.399963 * k)) / 100.0, unit="s")
+    assert tl.jitter_median_s * 100 == pytest.approx(0.1 * np.sin(np.pi / 4), abs=1e-3)
+    assert tl.jitter_p99_s * 100 == pytest.approx(0.1 * np.sin(0.99 * np.pi / 2), abs=1e-3)
+    assert tl.jitter_max_s * 100 == pytest.approx(0.1, abs=1e-3)
