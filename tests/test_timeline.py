@@ -708,3 +708,12 @@ def test_jitter_median_and_p99_are_those_of_the_absolute_deviation():
     assert tl.jitter_median_s * 100 == pytest.approx(0.1 * np.sin(np.pi / 4), abs=1e-3)
     assert tl.jitter_p99_s * 100 == pytest.approx(0.1 * np.sin(0.99 * np.pi / 2), abs=1e-3)
     assert tl.jitter_max_s * 100 == pytest.approx(0.1, abs=1e-3)
+
+
+def test_stamps_without_a_common_rate_are_refused_in_full():
+    # the rate doubles, halves and triples along the record: no line with whole steps fits
+    t = np.cumsum(np.r_[np.full(500, 0.01), np.full(500, 0.02), np.full(500, 0.01), np.full(500, 0.03)])
+    with pytest.raises(ValueError) as err:
+        analyze(t, unit="s")
+    assert str(err.value) == ("the time stamps could not be resolved into a line with gaps; use --ignore-time with "
+                              "--fs if the sensor samples evenly")
