@@ -603,6 +603,9 @@ def _z(at, shift, burst=(), others=None, n=120):
     (_z(60, 3, [3.2, 7.6]), (59, 3)),
     # a rise by 3 and, 18 samples later, a fall back (rows repeated): the rise is placed within its window
     (_z(60, 3, [], {k: 0.0 for k in range(78, 120)}), (59, 3)),
+    # a fall at the record's last sample, a stamp 3 periods late two before it: the step precedes the last
+    # sample, not the late stamp's return to the line
+    (_z(119, -2, [], {117: 3.0}), (118, -2)),
 ])
 def test_a_step_is_placed_by_the_floor_rule(z, expected):
     assert _first_step(z, 8) == expected
