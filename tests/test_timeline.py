@@ -720,3 +720,13 @@ def test_stamps_without_a_common_rate_are_refused_in_full():
         analyze(t, unit="s")
     assert str(err.value) == ("the time stamps could not be resolved into a line with gaps; use --ignore-time with "
                               "--fs if the sensor samples evenly")
+
+
+def test_a_sample_alone_after_two_steps_lies_on_the_line():
+    # a gap of 3 at sample 1000 and rows repeated at the last one: the last sample, alone in its segment, sits
+    # on the line one slot further (3 - 2) than its index
+    k = np.arange(3000, dtype=float)
+    t = (k + 3.0 * (k >= 1000) - 2.0 * (k >= 2999) + 1e-3 * np.sin(k)) / 100.0
+    tl = analyze(t, unit="s")
+    assert [(g.index, g.missing) for g in tl.gaps] == [(1000, 3), (2999, -2)]
+    assert tl.jitter_max_s * 100.0 < 2e-3
