@@ -645,6 +645,7 @@ def test_an_inferred_unit_is_noted_when_another_would_do(stamps, name, unit, fs,
 @pytest.mark.parametrize("stamps, unit, note", [
     (np.arange(3000) * 5.0, "ms", None),                        # 200 Hz
     (np.arange(300) * 2.0, "s", None),                          # 0.5 Hz: slow, but an IMU rate
+    (np.arange(300) * 100.0, "s", None),                        # 0.01 Hz: the range is inclusive
     (np.arange(3000) * 1e-7, "s", "the stamps imply 1e+07 Hz in s, not an IMU rate: check --time-unit"),
     (np.arange(300) * 200.0, "s", "the stamps imply 0.005 Hz in s, not an IMU rate: check --time-unit"),
 ])
@@ -730,3 +731,9 @@ def test_a_sample_alone_after_two_steps_lies_on_the_line():
     tl = analyze(t, unit="s")
     assert [(g.index, g.missing) for g in tl.gaps] == [(1000, 3), (2999, -2)]
     assert tl.jitter_max_s * 100.0 < 2e-3
+
+
+def test_epoch_stamps_are_recognised_by_the_first_stamp():
+    # the record starts 5 ms before 2100-01-01, the end of the epoch range: the first stamp decides
+    tl = analyze(4_102_444_799.995 + np.arange(1000) * 0.01)
+    assert (tl.unit, tl.unit_source) == ("s", "inferred: epoch time stamps")
