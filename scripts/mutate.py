@@ -137,6 +137,21 @@ def mutant_diffs(work: Path) -> dict[str, list[str]]:
     return diffs
 
 
+def reset_verdicts(work: Path, exit_codes: tuple[int, ...], only: tuple[str, ...] = ()) -> int:
+    """Forget mutmut's verdict (set it to untested) of every mutant whose exit code is in `exit_codes` (0:
+    survived, 33: no tests), or only of those whose name contains one of `only`, so that a plain run tests them
+    again. A plain run, unlike ``mutmut run NAME...``, gave trustworthy verdicts (tests/MUTATION.md)."""
+    count = 0
+    for meta in (work / "mutants" / "src").rglob("*.py.meta"):
+        data = json.loads(meta.read_text())
+        for name, code in data["exit_code_by_key"].items():
+            if code in exit_codes and (not only or any(part in name for part in only)):
+                data["exit_code_by_key"][name] = None
+                count += 1
+        meta.write_text(json.dumps(data, indent=4))
+    return count
+
+
 def report(module: str, work: Path) -> tuple[int, int, list[str]]:
     status = results(work)
     killed = sum(1 for s in status.values() if s in ("killed", "timeout"))
@@ -162,6 +177,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--rerun-survivors", action="store_true",
                         help="test the mutants that survived the last run again (after the tests changed)")
     parser.add_argument("--rerun", nargs="+", default=[], metavar="MUTANT", help="test these mutants again")
+    parser.add_argument("--retest-survivors", action="store_true",
+                        help="forget the verdicts of the survivors and of mutants without tests, then a plain run "
+                             "(trustworthy, unlike --rerun); with --only, those whose name contains a PART")
+    parser.add_argument("--only", nargs="+", default=[], metavar="PART", help="with --retest-survivors")
+    parser.add_argument("--remap", action="store_true",
+                        help="map every test to the functions it calls again (mutmut maps only new tests "
+                             "incrementally, so a function added since has no tests: verdict 'no tests')")
     parser.add_argument("--report", action="store_true", help="only print the last run's results")
     parser.add_argument("--jobs", type=int, default=2, help="mutants tested at once (default 2)")
     args = parser.parse_args(argv)
@@ -173,6 +195,10 @@ def main(argv: list[str] | None = None) -> int:
         work = BUILD / module
         if not args.report:
             work = prepare(module, args.fresh)
+            if args.remap:
+                (work / "mutants" / "mutmut-stats.json").unlink(missing_ok=True)
+            if args.retest_survivors and (work / "mutants").exists():
+                print(f"{module}: {reset_verdicts(work, (0, 33), tuple(args.only))} verdicts forgotten")
             names = list(args.rerun)
             if args.rerun_survivors and (work / "mutants").exists():
                 names += [n for n, s in results(work).items() if s not in ("killed", "timeout")]
