@@ -379,3 +379,40 @@ def test_grid_edges():
     big[37, 1] = 1e200
     with pytest.raises(ValueError, match=r"overflows \(\|y\| = 1e\+200 at sample index 37, axis 1\)"):
         allan_variance(big, 1.0)
+
+
+def _overlapping_sums_direct(y, sizes, stop):
+    """sum over k < min(stop, n - 2m + 1) of (W[k+m] - W[k])**2, W[k] = y[k] + ... + y[k+m-1] (NIST SP 1065
+    Eq. 10 in window sums), from an exact integer prefix sum."""
+    c = np.concatenate([[0], np.cumsum(y)])
+    out = []
+    for m in sizes:
+        w = c[m:] - c[:-m]
+        d = w[m:] - w[:-m]
+        out.append(float(np.sum(d[:stop].astype(np.float64) ** 2)))
+    return np.array(out)
+
+
+@pytest.mark.parametrize("stop", [None, 1, 37, 500, 1000, 5000])
+def test_sums_with_a_stop_sum_the_differences_starting_before_it(stop):
+    # the chunked route's blocks: differences starting before `stop`, the rest of the record a halo
+    from imuavar.avar import _octave_overlapping_sumsq, _overlapping_sumsq
+
+    y = np.random.default_rng(9).integers(-1000, 1000, size=2000)  # integers: the reference is exact
+    log_sizes = np.array([1, 3, 10, 31, 100, 316, 999])
+    want = _overlapping_sums_direct(y, log_sizes, stop)
+    np.testing.assert_allclose(_overlapping_sumsq(y.astype(float), log_sizes, stop=stop), want, rtol=1e-12)
+    octave = 2 ** np.arange(10)
+    want = _overlapping_sums_direct(y, octave, stop)
+    np.testing.assert_allclose(_octave_overlapping_sumsq(y.astype(float), octave.size, stop), want, rtol=1e-12)
+    np.testing.assert_allclose(_overlapping_sumsq(y.astype(float), octave, stop=stop), want, rtol=1e-12)
+
+
+@pytest.mark.parametrize("stop", [None, 5000, 40_000, 70_000])
+def test_sums_with_a_stop_across_chunks_and_sizes_longer_than_a_chunk(stop):
+    from imuavar.avar import _CHUNK, _overlapping_sumsq
+
+    y = np.random.default_rng(10).integers(-1000, 1000, size=100_000)
+    sizes = np.array([1, 1000, _CHUNK + 1, 40_000])  # the last two above the chunk length
+    np.testing.assert_allclose(_overlapping_sumsq(y.astype(float), sizes, stop=stop),
+                               _overlapping_sums_direct(y, sizes, stop), rtol=1e-12)
