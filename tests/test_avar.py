@@ -410,9 +410,18 @@ def test_sums_with_a_stop_sum_the_differences_starting_before_it(stop):
 
 @pytest.mark.parametrize("stop", [None, 5000, 40_000, 70_000])
 def test_sums_with_a_stop_across_chunks_and_sizes_longer_than_a_chunk(stop):
-    from imuavar.avar import _CHUNK, _overlapping_sumsq
+    from imuavar.avar import _CHUNK, _octave_overlapping_sumsq, _overlapping_sumsq
 
     y = np.random.default_rng(10).integers(-1000, 1000, size=100_000)
     sizes = np.array([1, 1000, _CHUNK + 1, 40_000])  # the last two above the chunk length
     np.testing.assert_allclose(_overlapping_sumsq(y.astype(float), sizes, stop=stop),
                                _overlapping_sums_direct(y, sizes, stop), rtol=1e-12)
+    octave = 2 ** np.arange(16)  # blocks of 8192 differences: the stop falls in a later block
+    np.testing.assert_allclose(_octave_overlapping_sumsq(y.astype(float), octave.size, stop),
+                               _overlapping_sums_direct(y, octave, stop), rtol=1e-12)
+
+
+def test_target_error_must_be_a_real_number_named_in_the_message():
+    with pytest.raises(TypeError) as err:
+        allan_variance(np.zeros(100), m="variable-time", target_error="25 %")
+    assert str(err.value) == "target_error must be a real number, got '25 %' (str)"
