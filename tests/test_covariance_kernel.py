@@ -217,3 +217,18 @@ def test_the_prefetched_kernel_is_the_one_the_fit_uses(monkeypatch):
     info = _covariance._cached_kernel.cache_info()
     assert built_on == ["imuavar-covariance-kernel"]  # built once, on the prefetch thread
     assert info.misses == 1 and info.hits >= 2  # and found by both axes' fits
+
+
+@pytest.mark.parametrize("overlapping", [True, False])
+def test_prefetched_kernel_is_the_one_the_covariance_then_uses(overlapping):
+    # prefetch_kernel builds, on a thread, the kernel that avar_covariance of the same grid finds in the cache
+    from imuavar.accuracy._covariance import _cached_kernel, prefetch_kernel
+
+    m, n, fs = np.array([1, 2, 4, 8, 16]), 1000, 100.0
+    _cached_kernel.cache_clear()
+    prefetch_kernel(m, n, fs, overlapping=overlapping).join()
+    built = _cached_kernel.cache_info()
+    cov = avar_covariance(m, n, fs, overlapping=overlapping, N=1e-3, B=1e-4)  # with B: the long-range kernel
+    after = _cached_kernel.cache_info()
+    assert (built.misses, after.misses, after.hits - built.hits) == (1, 1, 1)
+    np.testing.assert_allclose(np.diag(cov) > 0, True)
