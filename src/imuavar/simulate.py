@@ -34,7 +34,6 @@ from typing import ClassVar
 
 import numpy as np
 import scipy.fft
-import scipy.signal
 
 from ._validation import check_coef as _check_coef
 from ._validation import check_fs
@@ -338,6 +337,8 @@ def gauss_markov(n: int, sigma: float, fs: float, rng: SeedLike, *, t_c: float) 
     a = 1.0 / (fs * t_c)
     drive = _as_generator(rng).standard_normal(n) * (sigma * math.sqrt(-math.expm1(-2.0 * a)))
     drive[0] = drive[0] / math.sqrt(-math.expm1(-2.0 * a))
+    import scipy.signal  # imported here: 0.6 s, and loading a generated data set needs only the models
+
     return scipy.signal.lfilter([1.0], [1.0, -math.exp(-a)], drive)
 
 
