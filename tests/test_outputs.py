@@ -166,3 +166,27 @@ def test_a_folder_written_by_imuavar_0_1_is_ours(tmp_path, capsys):
     gyro_only = _write_log(tmp_path / "gyro.csv", columns=("gx",))
     assert main(["analyze", str(gyro_only), "--out", str(out)]) == 0
     assert not (out / "adev_accel.png").exists() and _consistent(out)["schema_version"] == 3
+
+
+def test_savefig_lays_out_each_call_and_gives_the_figure_back_its_layout_engine(tmp_path):
+    import matplotlib.pyplot as plt
+    from PIL import Image
+
+    from imuavar.plotting import freeze_layout, savefig
+
+    fig, ax = plt.subplots(figsize=(4, 3), constrained_layout=True)
+    ax.plot([1, 2], [3, 4])
+    engine = fig.get_layout_engine()
+    savefig(fig, tmp_path, "first", formats=("png",))
+    assert fig.get_layout_engine() is engine
+    left = ax.get_position().x0
+    ax.set_ylabel("a label added after the first save\nover two lines")
+    savefig(fig, tmp_path, "second", formats=("png",))
+    # the second save laid the figure out again: the axes moved right to make room for the new label
+    assert ax.get_position().x0 > left + 0.02
+    # with a box from freeze_layout every format is drawn with that one layout, and the engine stays off
+    box = freeze_layout(fig)
+    savefig(fig, tmp_path, "third", formats=("png",), layout=box)
+    assert fig.get_layout_engine() is not engine
+    assert Image.open(tmp_path / "third.png").size == Image.open(tmp_path / "second.png").size
+    plt.close(fig)

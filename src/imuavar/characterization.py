@@ -256,7 +256,7 @@ class Characterization:
         import matplotlib.pyplot as plt
 
         from ._outdir import write_folder
-        from .plotting import savefig
+        from .plotting import freeze_layout, savefig
         from .report import write_table
 
         def write(stage) -> None:
@@ -268,9 +268,10 @@ class Characterization:
             named += [(f"{self.deviation}_{kind}", fig) for kind, fig in self.deviation_figures().items()]
             for name, fig in named:
                 try:
+                    layout = freeze_layout(fig)  # one layout for both formats, each written in its own stage file
                     for fmt in ("png", "svg"):
                         with stage.file(f"{name}.{fmt}"):
-                            savefig(fig, stage.root, name, formats=(fmt,))
+                            savefig(fig, stage.root, name, formats=(fmt,), layout=layout)
                 finally:
                     plt.close(fig)
             if self.kalibr_yaml is not None:

@@ -82,50 +82,55 @@ def _stable_svg(path: Path) -> None:
     path.write_text(_SVG_GEOMETRY.sub(coarse, text), encoding="utf-8")
 
 
-def _freeze_layout(fig: plt.Figure, dpi: float):
-    """Lay ``fig`` out once and keep it: its layout engine's positions, then the tight bounding box (inches).
+def freeze_layout(fig: plt.Figure, dpi: float = 150):
+    """Lay ``fig`` out once at ``dpi`` and fix that layout; return its tight bounding box (inches).
 
-    Every later save (each format) draws the figure once with these, instead of laying it out and measuring
-    the tight box again (what ``bbox_inches="tight"`` does on every save): the formats share one layout, and
-    the second format costs one draw instead of three.
+    The layout engine's positions stay as they are (the engine is switched off), so a save with this box
+    (`savefig`'s ``layout``) draws the figure once, instead of laying it out and measuring the tight box again
+    as ``bbox_inches="tight"`` does on every save: every format gets the same layout. Laid out at the dpi it is
+    saved at, its text is measured once for the layout and the PNG.
     """
-    bbox = getattr(fig, "_imuavar_tight_bbox", None)
-    if bbox is None:
-        screen_dpi = fig.dpi
-        fig.set_dpi(dpi)  # laid out at the dpi it is saved at: its text measured once for both
-        try:
-            with plt.rc_context(_SAVE_RC):
-                fig.draw_without_rendering()
-                bbox = fig.get_tightbbox(fig.canvas.get_renderer()).padded(plt.rcParams["savefig.pad_inches"])
-        finally:
-            fig.set_dpi(screen_dpi)
-        fig.set_layout_engine("none")
-        fig._imuavar_tight_bbox = bbox
+    screen_dpi = fig.dpi
+    fig.set_dpi(dpi)
+    try:
+        with plt.rc_context(_SAVE_RC):
+            fig.draw_without_rendering()
+            bbox = fig.get_tightbbox(fig.canvas.get_renderer()).padded(plt.rcParams["savefig.pad_inches"])
+    finally:
+        fig.set_dpi(screen_dpi)
+    fig.set_layout_engine("none")
     return bbox
 
 
 def savefig(fig: plt.Figure, directory: str | Path, name: str, *, formats: Sequence[str] = ("png", "svg"),
-            dpi: int = 150) -> list[Path]:
+            dpi: int = 150, layout=None) -> list[Path]:
     """Write ``fig`` as ``directory/name.<fmt>`` for each format, without timestamps; return the paths.
 
     First the drawn coordinates and the axes' autoscaled limits are rounded to 6 significant digits; SVG ids are
     numbered in document order and SVG geometry kept to 1/1000 pt; so the files do not change with last-bit
-    differences in the data.
+    differences in the data. The figure is laid out once for all ``formats`` (`freeze_layout`) and its layout
+    engine restored afterwards; ``layout``, a box `freeze_layout` returned, saves with that layout instead (a
+    figure written one format at a time).
     """
     _round_drawn_data(fig)
     _freeze_limits(fig)
-    bbox = _freeze_layout(fig, dpi)
+    engine = fig.get_layout_engine()
+    bbox = freeze_layout(fig, dpi) if layout is None else layout
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     paths = []
-    for fmt in formats:
-        path = directory / f"{name}.{fmt}"
-        metadata = {"Date": None} if fmt == "svg" else ({"Software": None} if fmt == "png" else None)
-        with plt.rc_context(_SAVE_RC):
-            fig.savefig(path, format=fmt, dpi=dpi, metadata=metadata, bbox_inches=bbox)
-        if fmt == "svg":
-            _stable_svg(path)
-        paths.append(path)
+    try:
+        for fmt in formats:
+            path = directory / f"{name}.{fmt}"
+            metadata = {"Date": None} if fmt == "svg" else ({"Software": None} if fmt == "png" else None)
+            with plt.rc_context(_SAVE_RC):
+                fig.savefig(path, format=fmt, dpi=dpi, metadata=metadata, bbox_inches=bbox)
+            if fmt == "svg":
+                _stable_svg(path)
+            paths.append(path)
+    finally:
+        if layout is None and engine is not None:  # (None: freeze_layout had no engine to switch off)
+            fig.set_layout_engine(engine)
     return paths
 
 
