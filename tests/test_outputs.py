@@ -190,3 +190,29 @@ def test_savefig_lays_out_each_call_and_gives_the_figure_back_its_layout_engine(
     assert fig.get_layout_engine() is not engine
     assert Image.open(tmp_path / "third.png").size == Image.open(tmp_path / "second.png").size
     plt.close(fig)
+
+
+def test_log_axes_are_labelled_in_plain_text_with_the_value_of_each_tick(tmp_path, monkeypatch):
+    import matplotlib.pyplot as plt
+    from matplotlib import mathtext
+
+    from imuavar.plotting import savefig
+
+    def no_tex(*args, **kwargs):
+        raise AssertionError("a tick label went through matplotlib's mathtext parser")
+
+    fig, ax = plt.subplots(figsize=(4, 3))
+    ax.loglog([1e-3, 2e4], [3e-5, 0.2])
+    ax.set_xlim(1e-3, 2e4)
+    monkeypatch.setattr(mathtext.MathTextParser, "parse", no_tex)
+    savefig(fig, tmp_path, "plain", formats=("png", "svg"))
+    digits = str.maketrans("⁻⁰¹²³⁴⁵⁶⁷⁸⁹", "-0123456789")
+    for axis in (ax.xaxis, ax.yaxis):
+        labelled = [(tick.get_loc(), tick.label1.get_text()) for tick in axis.get_major_ticks()
+                    if tick.label1.get_visible() and tick.label1.get_text()]
+        lo, hi = axis.get_view_interval()
+        inside = [(loc, text) for loc, text in labelled if lo <= loc <= hi]
+        assert len(inside) >= 3
+        for loc, text in inside:  # "10⁻³" names the tick at 0.001
+            assert text.startswith("10") and float("1e" + text[2:].translate(digits)) == pytest.approx(loc)
+    plt.close(fig)

@@ -9,6 +9,7 @@ from typing import Sequence
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Rectangle
+from matplotlib.ticker import Formatter, LogFormatterMathtext
 
 from .avar import AllanResult
 
@@ -82,14 +83,66 @@ def _stable_svg(path: Path) -> None:
     path.write_text(_SVG_GEOMETRY.sub(coarse, text), encoding="utf-8")
 
 
+_SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+_MATHTEXT_LABEL = re.compile(r"^\$\\mathdefault\{(.*)\}\$$")
+_POWER = re.compile(r"\^\{(-?\d+)\}")
+
+
+def _plain_label(label: str) -> str:
+    """``$\\mathdefault{10^{-3}}$`` (matplotlib's log-axis label) as the plain text ``10⁻³``;
+    other labels unchanged."""
+    found = _MATHTEXT_LABEL.match(label)
+    if found is None:
+        return label
+    body = _POWER.sub(lambda p: p.group(1).translate(_SUPERSCRIPT), found.group(1))
+    return body.replace("\\times", "×").replace("-", "−")
+
+
+class _PlainLogLabels(Formatter):
+    """A log axis' tick labels in the text font with Unicode superscripts (10⁻³), the same text as
+    matplotlib's `~matplotlib.ticker.LogFormatterMathtext` labels without its TeX parser (a third of the
+    time of drawing a figure); which ticks are labelled is still that formatter's choice."""
+
+    def __init__(self, inner: Formatter):
+        self.inner = inner
+
+    def set_axis(self, axis) -> None:
+        self.inner.set_axis(axis)
+
+    def set_locs(self, locs) -> None:
+        self.inner.set_locs(locs)
+
+    def __call__(self, x, pos=None) -> str:
+        return _plain_label(self.inner(x, pos))
+
+    def format_ticks(self, values) -> list[str]:
+        return [_plain_label(label) for label in self.inner.format_ticks(values)]
+
+    def format_data_short(self, value) -> str:
+        return self.inner.format_data_short(value)
+
+
+def _plain_tick_labels(fig: plt.Figure) -> None:
+    """Give every log axis of ``fig`` that uses matplotlib's mathtext labels plain ones (`_PlainLogLabels`)."""
+    for ax in fig.axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            for get, put in ((axis.get_major_formatter, axis.set_major_formatter),
+                             (axis.get_minor_formatter, axis.set_minor_formatter)):
+                current = get()
+                if isinstance(current, LogFormatterMathtext):
+                    put(_PlainLogLabels(current))
+
+
 def freeze_layout(fig: plt.Figure, dpi: float = 150):
     """Lay ``fig`` out once at ``dpi`` and fix that layout; return its tight bounding box (inches).
 
     The layout engine's positions stay as they are (the engine is switched off), so a save with this box
     (`savefig`'s ``layout``) draws the figure once, instead of laying it out and measuring the tight box again
     as ``bbox_inches="tight"`` does on every save: every format gets the same layout. Laid out at the dpi it is
-    saved at, its text is measured once for the layout and the PNG.
+    saved at, its text is measured once for the layout and the PNG. Log axes get plain-text tick labels
+    (``10⁻³``, `_PlainLogLabels`) first.
     """
+    _plain_tick_labels(fig)
     screen_dpi = fig.dpi
     fig.set_dpi(dpi)
     try:
@@ -160,7 +213,7 @@ def plot_adev(result: AllanResult, *, ax: plt.Axes | None = None, labels: Sequen
         (line,) = ax.loglog(result.tau, adev[:, j], style, ms=3, label=label, **line_kwargs)
         if lows is not None and highs is not None:
             ax.fill_between(result.tau, lows[:, j], highs[:, j], color=line.get_color(), alpha=0.2, lw=0)
-    ax.set_xlabel(r"averaging time $\tau$ (s)")
+    ax.set_xlabel("averaging time τ (s)")
     ax.set_ylabel(f"Allan deviation ({unit})" if unit else "Allan deviation")
     ax.grid(True, which="both", lw=0.3, alpha=0.5)
     if labels is not None:
@@ -261,7 +314,7 @@ def plot_adev_fit(results: dict, fits: dict, *, bands: dict | None = None, unit:
             ax.loglog(tau, np.sqrt(alone), ":", color=color, lw=0.8)
     lowest = min(float(np.nanmin(r.adev[r.adev > 0])) for r in results.values() if np.any(r.adev > 0))
     ax.set_ylim(bottom=lowest / 20)  # term lines far below the data only clutter the plot
-    ax.set_xlabel(r"averaging time $\tau$ (s)")
+    ax.set_xlabel("averaging time τ (s)")
     ax.set_ylabel(f"Allan deviation ({unit})" if unit else "Allan deviation")
     ax.grid(True, which="both", lw=0.3, alpha=0.5)
     ax.legend(fontsize=7, ncol=2)
@@ -304,7 +357,7 @@ def plot_deviation(result, *, ax: plt.Axes | None = None, labels: Sequence[str] 
             ax.fill_between(result.tau, lows[:, j], highs[:, j], color=line.get_color(), alpha=0.2, lw=0)
     shown = f"{unit}*s" if statistic == "tvar" and unit else unit
     name = _DEV_LABELS.get(statistic, statistic)
-    ax.set_xlabel(r"averaging time $\tau$ (s)")
+    ax.set_xlabel("averaging time τ (s)")
     ax.set_ylabel(f"{name} ({shown})" if shown else name)
     ax.grid(True, which="both", lw=0.3, alpha=0.5)
     if labels is not None:
@@ -354,7 +407,7 @@ def plot_dynamic_adev(result, *, axis: int = 0, ax: plt.Axes | None = None, unit
     mesh = ax.pcolormesh(result.t / scale, result.tau, values, shading="nearest", cmap=cmap, **mesh_kwargs)
     ax.set_yscale("log")
     ax.set_xlabel(f"window centre ({time_unit})")
-    ax.set_ylabel(r"averaging time $\tau$ (s)")
+    ax.set_ylabel("averaging time τ (s)")
     bar = ax.figure.colorbar(mesh, ax=ax)
     if relative:
         bar.set_label("log10 (ADEV / median window ADEV)")
