@@ -162,3 +162,38 @@ def test_covariance_matrix_unchanged_for_a_five_term_model():
     ours, theirs = kernel.covariance(c, ramp=1e-12), reference.covariance(c, ramp=1e-12)
     scale = np.sqrt(np.outer(np.diag(theirs), np.diag(theirs)))
     assert np.max(np.abs(ours - theirs) / scale) < 1e-9
+
+
+def test_axis_threads_run_with_a_short_switch_interval_and_give_the_callers_back():
+    import sys
+    import threading
+
+    from imuavar._threads import _SWITCH_INTERVAL, short_switch_interval, thread_map
+
+    before = sys.getswitchinterval()
+    seen = thread_map(lambda _: sys.getswitchinterval(), range(4), workers=2)
+    assert max(seen) <= _SWITCH_INTERVAL < before and sys.getswitchinterval() == before
+    # a caller's shorter interval is kept, not lengthened
+    sys.setswitchinterval(_SWITCH_INTERVAL / 5)
+    try:
+        kept = thread_map(lambda _: sys.getswitchinterval(), range(2), workers=2)
+        assert kept == pytest.approx([_SWITCH_INTERVAL / 5] * 2, rel=0.02)  # (CPython keeps microseconds)
+    finally:
+        sys.setswitchinterval(before)
+    # overlapping contexts of two threads: the interval comes back when the last one exits
+    entered, release = threading.Event(), threading.Event()
+
+    def other():
+        with short_switch_interval():
+            entered.set()
+            release.wait(5)
+
+    worker = threading.Thread(target=other)
+    worker.start()
+    entered.wait(5)
+    with short_switch_interval():
+        pass
+    assert sys.getswitchinterval() <= _SWITCH_INTERVAL
+    release.set()
+    worker.join()
+    assert sys.getswitchinterval() == before

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import functools
 import os
+import sys
 import threading
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -58,10 +59,53 @@ def with_single_blas_thread(func: F) -> F:
     return wrapper  # type: ignore[return-value]
 
 
+# CPython's GIL switch interval while axes run side by side (its default is 5 ms)
+_SWITCH_INTERVAL = 0.0005
+_switch_lock = threading.Lock()
+_switch_users = 0
+_switch_saved = 0.0
+
+
+@contextmanager
+def short_switch_interval(interval: float = _SWITCH_INTERVAL) -> Iterator[None]:
+    """Context in which the interpreter's GIL switch interval (`sys.setswitchinterval`) is at most ``interval``
+    seconds; the caller's value is restored when the last such context (of any thread) exits.
+
+    A thread that releases the GIL for each numpy call on a block of samples (the Allan variance's 32,768-
+    sample blocks, the noise identification's cluster series) must wait for the GIL at the end of every call
+    while another thread runs Python code (a fit, the window search, an import); it gets it only when that
+    thread is made to yield, after the switch interval. At 5 ms the block loops crawl beside a fit: measured
+    on ``imuavar analyze mpu9250-sim`` (two axis threads), 10.5 s at 5 ms, 9.8 s at 1 ms, 9.7 s at 0.5 ms.
+
+    Examples
+    --------
+    >>> import sys
+    >>> before = sys.getswitchinterval()
+    >>> with short_switch_interval(0.0005):
+    ...     inside = sys.getswitchinterval()
+    >>> inside <= 0.0005, sys.getswitchinterval() == before
+    (True, True)
+    """
+    global _switch_users, _switch_saved
+    with _switch_lock:
+        if _switch_users == 0:
+            _switch_saved = sys.getswitchinterval()
+            sys.setswitchinterval(min(interval, _switch_saved))
+        _switch_users += 1
+    try:
+        yield
+    finally:
+        with _switch_lock:
+            _switch_users -= 1
+            if _switch_users == 0:
+                sys.setswitchinterval(_switch_saved)
+
+
 def thread_map(func: Callable[[Any], Any], items, workers: int) -> list:
     """``[func(x) for x in items]``, on ``workers`` threads when more than one (the order is kept).
 
-    For work that spends its time in numpy and scipy calls on large arrays, which release the GIL.
+    For work that spends its time in numpy and scipy calls on large arrays, which release the GIL; while the
+    threads run, the GIL switch interval is short (`short_switch_interval`).
 
     Examples
     --------
@@ -73,7 +117,8 @@ def thread_map(func: Callable[[Any], Any], items, workers: int) -> list:
         return [func(x) for x in items]
     from concurrent.futures import ThreadPoolExecutor
 
-    with ThreadPoolExecutor(max_workers=min(workers, len(items)), thread_name_prefix="imuavar-axis") as pool:
+    with short_switch_interval(), ThreadPoolExecutor(max_workers=min(workers, len(items)),
+                                                     thread_name_prefix="imuavar-axis") as pool:
         return list(pool.map(func, items))
 
 
