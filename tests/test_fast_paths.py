@@ -38,6 +38,22 @@ def test_overlapping_kernel_matches_extended_precision(kind):
     np.testing.assert_allclose(ours, _reference_sumsq(y, sizes), rtol=1e-12)
 
 
+@pytest.mark.parametrize("stop", [None, 97_001])
+def test_sizes_formed_block_by_block_together_give_the_same_sums_to_the_bit(monkeypatch, stop):
+    # the small sizes visit each block once for all of them; each size must still add its blocks in the same
+    # order as on its own, so the sums cannot differ by a single rounding
+    import imuavar.avar as avar
+
+    rng = np.random.default_rng(5)
+    y = rng.normal(size=140_000) + 1e-4 * np.cumsum(rng.normal(size=140_000))
+    y = y - y.mean()
+    sizes = np.array([1, 2, 3, 5, 8, 100, 4096, 8192, 8193, 20_000, 40_000])
+    assert sizes[0] <= avar._CACHED_SIZE < sizes[-1]  # the premise: some sizes take each route
+    together = _overlapping_sumsq(y, sizes, stop=stop)
+    monkeypatch.setattr(avar, "_CACHED_SIZE", 0)
+    np.testing.assert_array_equal(together, _overlapping_sumsq(y, sizes, stop=stop))
+
+
 def test_single_blas_thread_limits_and_restores():
     from imuavar._threads import single_blas_thread
 

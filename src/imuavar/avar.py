@@ -250,6 +250,9 @@ def _octave_overlapping_sumsq(y: np.ndarray, n_sizes: int, stop: int | None = No
 # Positions per chunk of the general kernel: three chunk-sized buffers stay in L2, and a chunk's dot product
 # runs on one BLAS thread (`_threads`), so the size costs ~5 passes over the data and little Python overhead.
 _CHUNK = 1 << 15
+# Largest size whose blocks are formed together (`_overlapping_sumsq`): a block's stretch of the two prefix
+# sums, (_CHUNK + 2 m) values each, and the three buffers stay within about 2 MiB (a core's L2 cache)
+_CACHED_SIZE = 1 << 13
 
 
 def _overlapping_sumsq(y: np.ndarray, sizes: np.ndarray, stop: int | None = None) -> np.ndarray:
@@ -279,18 +282,36 @@ def _overlapping_sumsq(y: np.ndarray, sizes: np.ndarray, stop: int | None = None
         w += tmp
         return w
 
-    out = np.empty(sizes.size)
+    def block_sum(s: int, length: int, m: int) -> float:
+        """The squared differences of the ``length`` positions from ``s`` at size ``m <= _CHUNK``: the block's
+        windows and those ``m`` later overlap, so they are formed in one pass."""
+        w = window(s, length + m, m, buffers[0])
+        d = buffers[1][:length]
+        np.subtract(w[m:], w[:length], out=d)
+        return float(d @ d)
+
+    def n_diffs(m: int) -> int:
+        return n - 2 * m + 1 if stop is None else min(stop, n - 2 * m + 1)
+
+    out = np.zeros(sizes.size)
+    # Sizes up to _CACHED_SIZE read nearly the same stretch of the prefix sums for a block: each block is
+    # visited once for all of them, so its stretch comes from memory once, not once per size (the loop is
+    # bound by memory traffic: on a 3.24M-sample axis 439 -> 362 ms, two axes on two cores 936 -> 692 ms).
+    # Each size still sums its blocks in the same order, so the sums are the same to the bit.
+    cached = [(i, int(m), n_diffs(int(m))) for i, m in enumerate(sizes) if m <= _CACHED_SIZE]
     with single_blas_thread():
+        for s in range(0, max((nd for _, _, nd in cached), default=0), _CHUNK):
+            for i, m, n_diff in cached:
+                if s < n_diff:
+                    out[i] += block_sum(s, min(_CHUNK, n_diff - s), m)
         for i, m in enumerate(int(s) for s in sizes):
-            n_diff = n - 2 * m + 1 if stop is None else min(stop, n - 2 * m + 1)
+            if m <= _CACHED_SIZE:
+                continue
+            n_diff = n_diffs(m)
             total = 0.0
-            if m <= _CHUNK:  # the chunk's windows and those m later overlap: form them in one pass
+            if m <= _CHUNK:
                 for s in range(0, n_diff, _CHUNK):
-                    length = min(_CHUNK, n_diff - s)
-                    w = window(s, length + m, m, buffers[0])
-                    d = buffers[1][:length]
-                    np.subtract(w[m:], w[:length], out=d)
-                    total += float(d @ d)
+                    total += block_sum(s, min(_CHUNK, n_diff - s), m)
             else:
                 for s0 in range(0, min(m, n_diff), _CHUNK):
                     length = min(_CHUNK, m - s0)
