@@ -50,12 +50,19 @@ class NoiseID:
 
 
 def _lag1_acf(x: np.ndarray) -> float:
-    """Riley & Greenhall (2004) Eq. (2): lag-1 autocorrelation about the mean."""
-    dev = x - x.mean()
-    denom = float(dev @ dev)
-    if denom == 0.0:
+    """Riley & Greenhall (2004) Eq. (2): lag-1 autocorrelation about the mean.
+
+    From the series' own sums (``sum (x - xbar)**2 = sum x**2 - n xbar**2`` and the like), so the deviations
+    are never formed: three passes instead of six. The series this module hands it have a mean far below their
+    spread (a detrended series has mean 0, a differenced one (x[-1] - x[0]) / (n - 1)), so nothing cancels.
+    """
+    n = x.size
+    mean = float(x.mean())
+    denom = float(x @ x) - n * mean * mean
+    if denom <= 0.0:
         raise ValueError("series is constant: its noise type is undefined")
-    return float(dev[:-1] @ dev[1:]) / denom
+    lagged = float(x[:-1] @ x[1:]) - mean * (2.0 * n * mean - float(x[0]) - float(x[-1])) + (n - 1) * mean * mean
+    return lagged / denom
 
 
 def _detrended(x: np.ndarray) -> np.ndarray:
@@ -63,17 +70,18 @@ def _detrended(x: np.ndarray) -> np.ndarray:
 
     The straight-line fit of Riley & Greenhall's drift removal (what ``np.polyfit(t, x, 1)`` computes):
     with ``t`` centred, ``sum (t - tbar)**2 = n (n**2 - 1) / 12``, so the slope is one dot product and the
-    residual ``(x - xbar) - slope (t - tbar)`` two passes, instead of a least-squares solve of an (n, 2)
-    Vandermonde matrix.
+    residual ``x - (xbar - slope tbar) - slope t`` three passes over one new array, instead of a least-squares
+    solve of an (n, 2) Vandermonde matrix.
     """
     n = x.size
-    t = np.arange(n, dtype=np.float64)
-    t -= 0.5 * (n - 1)
-    xc = x - x.mean()
-    slope = float(t @ xc) / (n * (float(n) ** 2 - 1.0) / 12.0)
-    t *= slope
-    xc -= t
-    return xc
+    mean, centre = float(x.mean()), 0.5 * (n - 1)
+    ramp = np.arange(n, dtype=np.float64)
+    # sum (t - tbar) x = sum t x - tbar n xbar: the slope without a centred copy of either
+    slope = (float(ramp @ x) - centre * n * mean) / (n * (float(n) ** 2 - 1.0) / 12.0)
+    ramp *= -slope
+    ramp += x
+    ramp -= mean - slope * centre
+    return ramp
 
 
 def _cluster_means(column: np.ndarray, prefix: tuple[np.ndarray, np.ndarray], m: int) -> np.ndarray:
