@@ -65,7 +65,9 @@ def find_spikes(y: np.ndarray, *, z: float = 10.0) -> Spikes:
     if x.ndim != 1:
         raise ValueError(f"find_spikes takes one axis, got shape {x.shape}")
     resid = _residual(x)
-    scale = _MAD_TO_SD * float(np.median(np.abs(resid - np.median(resid))))
+    work = resid.copy()  # both medians select in place in this one copy
+    np.subtract(resid, np.median(work, overwrite_input=True), out=work)
+    scale = _MAD_TO_SD * float(np.median(np.abs(work, out=work), overwrite_input=True))
     if scale == 0:
         # quantised data with most samples on one level: the mean absolute deviation still scales it
         scale = float(np.mean(np.abs(resid))) * math.sqrt(math.pi / 2)
