@@ -194,12 +194,14 @@ def test_kernel_quadrature_on_a_long_record_equals_the_lattice_sum(terms, rtol):
                                    rtol=rtol)
 
 
-def test_the_prefetched_kernel_is_the_one_the_fit_uses(monkeypatch):
-    """characterize starts the kernel of its grid on a thread (`prefetch_kernel`); the fits must find that
-    kernel, not build another (a grid or term count computed differently would only waste the thread's work)."""
+@pytest.mark.parametrize("workers", [1, 2])
+def test_the_prefetched_kernel_is_the_one_the_fit_uses(monkeypatch, workers):
+    """characterize builds the kernel of its grid first: on axis threads as their first task, on one thread
+    beside the axes' work (`prefetch_kernel`); the fits must find that kernel, not build another (a grid or
+    term count computed differently would only waste that work)."""
     import threading
 
-    from imuavar import characterize
+    from imuavar import characterization, characterize
     from imuavar.accuracy import _covariance
     from imuavar.simulate import mpu9250
 
@@ -211,11 +213,13 @@ def test_the_prefetched_kernel_is_the_one_the_fit_uses(monkeypatch):
         return build(cls, *args, **kwargs)
 
     monkeypatch.setattr(_covariance._CovarianceKernel, "build", classmethod(recording_build))
+    monkeypatch.setattr(characterization, "axis_workers", lambda n_rows, n_axes: workers)
     sim = mpu9250(2**13, 100.0, seed=3)
     _covariance._cached_kernel.cache_clear()
     characterize(sim.data[:, [3, 4]], sim.fs, columns=("gx", "gy"))
     info = _covariance._cached_kernel.cache_info()
-    assert built_on == ["imuavar-covariance-kernel"]  # built once, on the prefetch thread
+    # built once, by the first task of the axis threads or on the prefetch thread
+    assert built_on == ["imuavar-axis_0" if workers > 1 else "imuavar-covariance-kernel"]
     assert info.misses == 1 and info.hits >= 2  # and found by both axes' fits
 
 

@@ -25,7 +25,7 @@ from . import units as _units
 from ._columns import as_columns, rate, units_of
 from ._threads import axis_workers, thread_map, with_single_blas_thread
 from .accuracy import ConfidenceIntervals, confidence_intervals
-from .accuracy._covariance import prefetch_kernel
+from .accuracy._covariance import kernel_builder, prefetch_kernel
 from .avar import AllanResult, allan_variance, cluster_sizes, segmented_avar
 from .checks import check_column, check_gravity
 from .deviations import DeviationResult, hadamard_variance, modified_allan_variance
@@ -376,8 +376,16 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
             findings.append(Finding("note", None, f"no {deviation} plot: only the Allan variance is combined over "
                                                   "gap-free segments (--on-gap segments)"))
             deviation = "oadev"
+    workers = 1 if lazy else axis_workers(n_rows, len(cols))
+    build_kernel = None
     if method == "wls" and len(segments) <= 1 and grid in ("log", "octave", "decade") and n_rows >= 5:
-        prefetch_kernel(cluster_sizes(n_rows, grid, per_decade=per_decade), n_rows, fs)  # built during the checks
+        # the fits' covariance kernel depends only on the grid: built first, beside the first axes' checks and
+        # AVAR (as the first task of the axis threads, so that it has a core to itself; one thread: its own)
+        sizes = cluster_sizes(n_rows, grid, per_decade=per_decade)
+        if workers > 1:
+            build_kernel = kernel_builder(sizes, n_rows, fs)
+        else:
+            prefetch_kernel(sizes, n_rows, fs)
     if lazy:  # the spike search's running median and the spectral-line search need a column in memory
         findings.append(Finding("note", None, "a zarr store is analysed in blocks: no spike or gravity check, and "
                                               "the tau window is chosen without the spectral-line search (which "
@@ -420,7 +428,10 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
         finally:
             bar.update(1)
 
-    outcomes = thread_map(analyse, range(len(cols)), 1 if lazy else axis_workers(n_rows, len(cols)))
+    if build_kernel is None:
+        outcomes = thread_map(analyse, range(len(cols)), workers)
+    else:
+        outcomes = thread_map(lambda j: build_kernel() if j < 0 else analyse(j), range(-1, len(cols)), workers)[1:]
     for col, ((finding, spike), _) in zip(cols, outcomes, strict=True):
         if spike is not None:
             spikes[col] = spike

@@ -9,6 +9,7 @@ from __future__ import annotations
 import functools
 import math
 import threading
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -283,12 +284,10 @@ def _kernel(m: tuple[int, ...], n_terms: tuple[int, ...], n_samples: int, fs: fl
         return _cached_kernel(m, n_terms, n_samples, fs, overlapping, long_range)
 
 
-def prefetch_kernel(m: np.ndarray, n_samples: int, fs: float, overlapping: bool = True) -> threading.Thread:
-    """Start building the kernel of cluster sizes ``m`` (a record of ``n_samples`` at ``fs`` Hz) on a thread.
-
-    The kernel (1-2 s for a 60-point grid) depends only on the grid, which is known before any axis is read:
-    `imuavar.characterize` starts it first, so it is built while the first axis' AVAR is computed.
-    """
+def kernel_builder(m: np.ndarray, n_samples: int, fs: float, overlapping: bool = True) -> Callable[[], None]:
+    """A call that builds (and caches) the kernel of cluster sizes ``m`` for a record of ``n_samples`` at
+    ``fs`` Hz, for running beside other work (`prefetch_kernel`, or a task among the axes of
+    `imuavar.characterize`). A failure is left for the fit, which asks for the same kernel and reports it."""
     sizes = np.asarray(m, dtype=np.int64)
     n_terms = _n_terms(n_samples, sizes, overlapping)
     args = (tuple(sizes.tolist()), tuple(n_terms.tolist()), int(n_samples), float(fs), bool(overlapping), True)
@@ -299,7 +298,17 @@ def prefetch_kernel(m: np.ndarray, n_samples: int, fs: float, overlapping: bool 
         except Exception:  # noqa: BLE001  (the fit asks for the same kernel and reports what is wrong)
             pass
 
-    thread = threading.Thread(target=build, name="imuavar-covariance-kernel", daemon=True)
+    return build
+
+
+def prefetch_kernel(m: np.ndarray, n_samples: int, fs: float, overlapping: bool = True) -> threading.Thread:
+    """Start building the kernel of cluster sizes ``m`` (a record of ``n_samples`` at ``fs`` Hz) on a thread.
+
+    The kernel (1-2 s for a 60-point grid) depends only on the grid, which is known before any axis is read,
+    so it can be built while the first axis' AVAR is computed.
+    """
+    thread = threading.Thread(target=kernel_builder(m, n_samples, fs, overlapping),
+                              name="imuavar-covariance-kernel", daemon=True)
     thread.start()
     return thread
 
