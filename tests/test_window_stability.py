@@ -63,3 +63,56 @@ def test_moves_past_a_resonance_tail_the_leave_out_test_keeps(grid):
     for first in range(stable.first, stable.first + 4):
         later = _window.WindowChoice(first, stable.last, 0.0, 0.0, 0.0, 0, 0.0, np.zeros(0))
         assert abs(_n_z(grid, avar, later, truth)) < 0.5, grid.tau[first]
+
+
+def test_start_bias_variance_is_the_accepted_pairs_excess_over_sampling(grid, monkeypatch):
+    """At a start the test accepts, the squared bias of N**2 against the next start is estimated by the same
+    pair: ``max(0, (c_a - c_b)**2 - (var_b - var_a))``. At the 1 % level the resonance curve's plain start
+    (statistic 4.3, above 1 and below 6.63) is accepted, so the estimate is (4.3 - 1) (var_b - var_a) > 0; on
+    the exact five-term curve the nested estimates agree and it is 0."""
+    avar = RESONANCE.avar(grid.tau, FS, N_SAMPLES)
+    plain = _window.choose_window(grid, avar, stabilise=False)
+    curve = _window.make_curve(grid, avar)
+    (c_a, v_a), (c_b, v_b) = (_window._white_coefficient(curve, a, plain.last, False)
+                              for a in (plain.first, plain.first + 1))
+    stat = (c_a - c_b) ** 2 / (v_b - v_a)
+    monkeypatch.setattr(_window, "STABILITY_ALPHA", 0.01)
+    assert 1.0 < stat <= chi2_isf(0.01, 1)
+    accepted = _window.choose_window(grid, avar)
+    assert accepted.first == plain.first and accepted.stability_moves == 0
+    assert accepted.start_bias_var == pytest.approx((c_a - c_b) ** 2 - (v_b - v_a), rel=1e-9)
+    assert accepted.start_bias_var == pytest.approx((stat - 1.0) * (v_b - v_a), rel=1e-9)
+    ideal = _window.choose_window(grid, SensorEffects(BASE).avar(grid.tau, FS, N_SAMPLES))
+    assert ideal.start_bias_var == 0.0
+    # a start the test does not get to accept (every point untestable) has no estimate
+    none = _window.choose_window(grid, avar, stabilise=np.zeros(grid.tau.size, bool))
+    assert none.start_bias_var == 0.0
+
+
+def test_fit_real_joins_the_start_bias_to_n_alone(grid, monkeypatch):
+    """fit_real multiplies N's interval half-widths by sqrt(1 + bias_var / var(N**2)) and leaves every other
+    term's interval as the fit in the window makes it."""
+    from dataclasses import replace
+
+    from imuavar.fit import _auto
+
+    avar = RESONANCE.avar(grid.tau, FS, N_SAMPLES)
+    monkeypatch.setattr(_window, "STABILITY_ALPHA", 0.01)
+    real = _auto.fit_real(replace(grid, avar=avar), None, None)
+    assert real.window.start_bias_var > 0
+    curve = _window.make_curve(grid, avar)
+    plain, _, _, (active, _, _) = _auto._final_fit(curve, real.window.first, real.window.last,
+                                                    real.window.gauss_markov, None, grid.method)
+    k = active.index("N")
+    factor = math.sqrt(1.0 + real.window.start_bias_var / plain.coef_cov[k, k])
+    assert factor > 1.0
+    assert not real.misfit.misfit  # so no Birge ratio on top
+    for name, term in real.fit.terms.items():
+        ref = plain.terms[name]
+        if not math.isfinite(term.value):
+            continue
+        scale = factor if name == "N" else 1.0
+        assert term.value == ref.value
+        assert term.high - term.value == pytest.approx(scale * (ref.high - ref.value), rel=1e-12), name
+        assert term.value - term.low == pytest.approx(scale * (ref.value - ref.low), rel=1e-12), name
+    assert any("N's 68 % interval widened" in msg for _, msg in real.findings)

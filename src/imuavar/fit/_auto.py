@@ -54,6 +54,16 @@ def _widen(term: Term, factor: float) -> Term:
     return replace(term, low=max(low, 0.0), high=high)
 
 
+def _start_bias_factor(bias_var: float, fit: NoiseFit, active: list[str]) -> float:
+    """The factor ``sqrt(1 + bias_var / var(N**2))`` on N's interval half-widths: the stability test's estimate
+    of the start's squared bias (`imuavar.fit._window.WindowChoice.start_bias_var`) joined to the sampling
+    variance of N**2 from the final fit (1 when there is none; to first order it scales N's own interval)."""
+    if not bias_var > 0 or "N" not in active:
+        return 1.0
+    var = float(fit.coef_cov[active.index("N"), active.index("N")])
+    return math.sqrt(1.0 + bias_var / var) if var > 0 else 1.0
+
+
 def _withhold(term: Term) -> Term:
     if not math.isfinite(term.value):
         return term
@@ -231,6 +241,12 @@ def fit_real(result, y: np.ndarray | None, unit: str | None, *, tau_range: tuple
     fit, filter_c, alpha_model, fitted = _final_fit(curve, window.first, window.last, window.gauss_markov, unit,
                                                     result.method)
     active_fit, c_fit, _ = fitted
+    factor = _start_bias_factor(window.start_bias_var, fit, active_fit)
+    if factor > 1.0:
+        fit = replace(fit, term_list=tuple(_widen(t, factor) if t.name == "N" else t for t in fit.term_list))
+        findings.append(("note", f"N's 68 % interval widened by {factor:.3g}: N from the window's start and from "
+                                 "one point later differ by more than sampling explains (a bias below the "
+                                 "stability test's level, joined to N's variance)"))
     lo, hi = window.tau_min, window.tau_max
     if filter_c > 0:
         deficit = 3.0 * filter_c / lo**2 / float(fit.model_avar[0] + 3.0 * filter_c / lo**2)

@@ -25,6 +25,11 @@ one point later: the two are nested estimates, efficient under the model, so the
 variance ``var_b - var_a`` (Hausman, Econometrica 46, 1978), and ``(c_a - c_b)**2 / (var_b - var_a)`` (c = N**2)
 is chi2(1) under the model. Above its 5 % quantile the start moves one point later and the test is repeated.
 On a curve the model describes the window moves with probability 0.05 (by one point, which keeps N unbiased).
+A start the test accepts can still carry a bias of about one standard error (below the test's power): the same
+pair estimates it, ``(c_a - c_b)**2 - (var_b - var_a)`` being unbiased for the squared bias of ``c_a`` relative to
+``c_b``; its positive part (`WindowChoice.start_bias_var`) joins N's variance (`imuavar.fit._auto.fit_real`).
+Where the model holds the statistic is chi2(1) and, given that the test accepts (below 3.84), this adds
+``E[(X - 1)+ | X <= 3.84] (var_b - var_a) = 0.27 (var_b - var_a)`` on average.
 The statistic's variance is the model's: `imuavar.fit._auto.fit_real` does not test at points where spectral
 features taken out reach 1 % of the curve, which also carry the error of that subtraction (there it moved
 every ADIS16405 accelerometer window, ax's N by 10 %).
@@ -65,6 +70,8 @@ class WindowChoice:
 
     ``score[a]`` is ``chi2 + penalty * a`` for ``a`` points left out (NaN where not evaluated); ``chi2`` and
     ``dof`` are those of the chosen window; ``gauss_markov`` whether the likelihood-ratio test asked for it.
+    ``start_bias_var`` is the squared bias of N**2 at the chosen start estimated by the stability test's pair
+    (u**4 s**2; 0 where not tested or not positive): `_stabilise`.
     """
 
     first: int
@@ -79,6 +86,7 @@ class WindowChoice:
     gm_delta_chi2: float = math.nan
     stability_moves: int = 0
     stability_stat: float = math.nan
+    start_bias_var: float = 0.0
 
     @property
     def p_value(self) -> float:
@@ -257,16 +265,16 @@ def choose_window(result, avar: np.ndarray, *, names=("Q", "N", "B", "K", "R"), 
                 use_gm, chi2, dof = True, chi2_gm, dof_gm
         else:
             delta = screen
-    moves, stat = 0, math.nan
+    moves, stat, bias_var = 0, math.nan, 0.0
     if np.any(stabilise):
         testable = np.broadcast_to(np.asarray(stabilise, bool), (n,))
-        moves, stat, moved = _stabilise(curve, first, last, use_gm, n - min_points, testable)
+        moves, stat, moved, bias_var = _stabilise(curve, first, last, use_gm, n - min_points, testable)
         if moves:
             first = moved
             chi2, dof, _ = curve.chi2(first, last, gauss_markov=use_gm)
     return WindowChoice(first=first, last=last, tau_min=float(tau[first]), tau_max=float(tau[last]), chi2=chi2,
                         dof=dof, penalty=penalty, score=score, gauss_markov=use_gm, gm_delta_chi2=delta,
-                        stability_moves=moves, stability_stat=stat)
+                        stability_moves=moves, stability_stat=stat, start_bias_var=bias_var)
 
 
 def _white_coefficient(curve: _Curve, first: int, last: int, gauss_markov: bool) -> tuple[float, float] | None:
@@ -280,23 +288,38 @@ def _white_coefficient(curve: _Curve, first: int, last: int, gauss_markov: bool)
 
 
 def _stabilise(curve: _Curve, first: int, last: int, gauss_markov: bool, a_limit: int,
-               testable: np.ndarray | None = None) -> tuple[int, float, int]:
+               testable: np.ndarray | None = None) -> tuple[int, float, int, float]:
     """The stability step of the window rule (module docstring): while N**2 from ``[first, last]`` and from
     ``[first + 1, last]`` differ by more than sampling allows nested estimates (Hausman's statistic
     ``(c_a - c_b)**2 / (var_b - var_a)`` above the chi2(1) quantile at `STABILITY_ALPHA`), start one point
-    later. Returns the number of points moved, the last statistic and the new first index."""
+    later.
+
+    Returns
+    -------
+    moves : int
+        Points moved.
+    stat : float
+        The last statistic computed (NaN if none).
+    start : int
+        The new first index.
+    bias_var : float
+        At the accepted start, ``max(0, (c_a - c_b)**2 - (var_b - var_a))``: the squared difference of the
+        nested estimates less its sampling part, unbiased for the squared bias of ``c_a`` against the start one
+        point later (0 when no pair was accepted: the loop stopped at a limit or an untestable point).
+    """
     crit = float(chi2_isf(STABILITY_ALPHA, 1))
     here = _white_coefficient(curve, first, last, gauss_markov)
-    start, stat = first, math.nan
+    start, stat, bias_var = first, math.nan, 0.0
     while here is not None and start + 1 <= a_limit and (testable is None or testable[start]):
         nxt = _white_coefficient(curve, start + 1, last, gauss_markov)
         if nxt is None or nxt[1] <= here[1]:
             break
         stat = (here[0] - nxt[0]) ** 2 / (nxt[1] - here[1])
         if stat <= crit:
+            bias_var = max(0.0, (here[0] - nxt[0]) ** 2 - (nxt[1] - here[1]))
             break
         start, here = start + 1, nxt
-    return start - first, stat, start
+    return start - first, stat, start, bias_var
 
 
 @dataclass(frozen=True)
