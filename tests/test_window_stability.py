@@ -69,7 +69,8 @@ def test_start_bias_variance_is_the_accepted_pairs_excess_over_sampling(grid, mo
     """At a start the test accepts, the squared bias of N**2 against the next start is estimated by the same
     pair: ``max(0, (c_a - c_b)**2 - (var_b - var_a))``. At the 1 % level the resonance curve's plain start
     (statistic 4.3, above 1 and below 6.63) is accepted, so the estimate is (4.3 - 1) (var_b - var_a) > 0; on
-    the exact five-term curve the nested estimates agree and it is 0."""
+    the exact five-term curve the nested estimates agree and it is 0. At the 5 % level the same start fails the
+    test; where it may not move (untestable) the estimate is the same (4.3 - 1) (var_b - var_a)."""
     avar = RESONANCE.avar(grid.tau, FS, N_SAMPLES)
     plain = _window.choose_window(grid, avar, stabilise=False)
     curve = _window.make_curve(grid, avar)
@@ -84,7 +85,14 @@ def test_start_bias_variance_is_the_accepted_pairs_excess_over_sampling(grid, mo
     assert accepted.start_bias_var == pytest.approx((stat - 1.0) * (v_b - v_a), rel=1e-9)
     ideal = _window.choose_window(grid, SensorEffects(BASE).avar(grid.tau, FS, N_SAMPLES))
     assert ideal.start_bias_var == 0.0
-    # a start the test does not get to accept (every point untestable) has no estimate
+    # a start that may not move (untestable) keeps the pair's excess as its error estimate; no stability step
+    # at all (every point untestable), no estimate
+    masked = np.ones(grid.tau.size, bool)
+    masked[plain.first] = False
+    monkeypatch.setattr(_window, "STABILITY_ALPHA", 0.05)
+    kept = _window.choose_window(grid, avar, stabilise=masked)
+    assert kept.first == plain.first and stat > chi2_isf(0.05, 1)
+    assert kept.start_bias_var == pytest.approx((stat - 1.0) * (v_b - v_a), rel=1e-9)
     none = _window.choose_window(grid, avar, stabilise=np.zeros(grid.tau.size, bool))
     assert none.start_bias_var == 0.0
 

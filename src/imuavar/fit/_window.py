@@ -25,9 +25,10 @@ one point later: the two are nested estimates, efficient under the model, so the
 variance ``var_b - var_a`` (Hausman, Econometrica 46, 1978), and ``(c_a - c_b)**2 / (var_b - var_a)`` (c = N**2)
 is chi2(1) under the model. Above its 5 % quantile the start moves one point later and the test is repeated.
 On a curve the model describes the window moves with probability 0.05 (by one point, which keeps N unbiased).
-A start the test accepts can still carry a bias of about one standard error (below the test's power): the same
-pair estimates it, ``(c_a - c_b)**2 - (var_b - var_a)`` being unbiased for the squared bias of ``c_a`` relative to
-``c_b``; its positive part (`WindowChoice.start_bias_var`) joins N's variance (`imuavar.fit._auto.fit_real`).
+A start the test accepts (or may not move: untestable, or the last allowed) can still carry a bias of about one
+standard error (below the test's power): the same pair estimates it, ``(c_a - c_b)**2 - (var_b - var_a)``
+being unbiased for the squared bias of ``c_a`` relative to ``c_b``; its positive part
+(`WindowChoice.start_bias_var`) joins N's variance (`imuavar.fit._auto.fit_real`).
 Where the model holds the statistic is chi2(1) and, given that the test accepts (below 3.84), this adds
 ``E[(X - 1)+ | X <= 3.84] (var_b - var_a) = 0.27 (var_b - var_a)`` on average.
 The statistic's variance is the model's: `imuavar.fit._auto.fit_real` does not test at points where spectral
@@ -292,7 +293,7 @@ def _stabilise(curve: _Curve, first: int, last: int, gauss_markov: bool, a_limit
     """The stability step of the window rule (module docstring): while N**2 from ``[first, last]`` and from
     ``[first + 1, last]`` differ by more than sampling allows nested estimates (Hausman's statistic
     ``(c_a - c_b)**2 / (var_b - var_a)`` above the chi2(1) quantile at `STABILITY_ALPHA`), start one point
-    later.
+    later, where ``testable`` allows it.
 
     Returns
     -------
@@ -303,22 +304,26 @@ def _stabilise(curve: _Curve, first: int, last: int, gauss_markov: bool, a_limit
     start : int
         The new first index.
     bias_var : float
-        At the accepted start, ``max(0, (c_a - c_b)**2 - (var_b - var_a))``: the squared difference of the
-        nested estimates less its sampling part, unbiased for the squared bias of ``c_a`` against the start one
-        point later (0 when no pair was accepted: the loop stopped at a limit or an untestable point).
+        At the final start, ``max(0, (c_a - c_b)**2 - (var_b - var_a))`` of the pair it starts: the squared
+        difference of the nested estimates less its sampling part, unbiased for the squared bias of ``c_a``
+        against the start one point later. It is estimated at an untestable start too (where the start may not
+        move, its excess over sampling is still an error of N the model's variance leaves out); 0 when there is
+        no later start within ``a_limit`` or either fit drops N.
     """
     crit = float(chi2_isf(STABILITY_ALPHA, 1))
     here = _white_coefficient(curve, first, last, gauss_markov)
-    start, stat, bias_var = first, math.nan, 0.0
-    while here is not None and start + 1 <= a_limit and (testable is None or testable[start]):
+    start, stat, nxt = first, math.nan, None
+    while here is not None and start + 1 <= a_limit:
         nxt = _white_coefficient(curve, start + 1, last, gauss_markov)
-        if nxt is None or nxt[1] <= here[1]:
+        if nxt is None or nxt[1] <= here[1] or (testable is not None and not testable[start]):
             break
         stat = (here[0] - nxt[0]) ** 2 / (nxt[1] - here[1])
         if stat <= crit:
-            bias_var = max(0.0, (here[0] - nxt[0]) ** 2 - (nxt[1] - here[1]))
             break
-        start, here = start + 1, nxt
+        start, here, nxt = start + 1, nxt, None
+    bias_var = 0.0
+    if here is not None and nxt is not None and nxt[1] > here[1]:
+        bias_var = max(0.0, (here[0] - nxt[0]) ** 2 - (nxt[1] - here[1]))
     return start - first, stat, start, bias_var
 
 
