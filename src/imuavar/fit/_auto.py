@@ -6,7 +6,8 @@
    are taken out of it (modelled: their realised AVAR is known from the periodogram);
 2. the window is chosen by the leave-out rule (`imuavar.fit._window.choose_window`), with a Gauss-Markov
    term when the likelihood-ratio test asks for it, and its start moved later while N is not stable;
-3. the generalised least-squares fit (`imuavar.fit.fit_noise`) in that window;
+3. the generalised least-squares fit (`imuavar.fit.fit_noise`) in that window, N's interval widened by the
+   start's squared bias the stability test's last pair estimates (`WindowChoice.start_bias_var`);
 4. the misfit rule (`imuavar.fit._window.misfit_report`) against the data's 99 % band; under a misfit the
    68 % intervals are widened by the Birge ratio, and when the model leaves the band they are withheld.
 
@@ -245,8 +246,8 @@ def fit_real(result, y: np.ndarray | None, unit: str | None, *, tau_range: tuple
     if factor > 1.0:
         fit = replace(fit, term_list=tuple(_widen(t, factor) if t.name == "N" else t for t in fit.term_list))
         findings.append(("note", f"N's 68 % interval widened by {factor:.3g}: N from the window's start and from "
-                                 "one point later differ by more than sampling explains (a bias below the "
-                                 "stability test's level, joined to N's variance)"))
+                                 "one point later differ by more than sampling explains (their excess over "
+                                 "sampling, an estimate of the start's squared bias, joined to N's variance)"))
     lo, hi = window.tau_min, window.tau_max
     if filter_c > 0:
         deficit = 3.0 * filter_c / lo**2 / float(fit.model_avar[0] + 3.0 * filter_c / lo**2)
