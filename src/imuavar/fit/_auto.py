@@ -139,9 +139,11 @@ def _final_fit(curve: _tau_window._Curve, first: int, last: int, gm: bool, unit:
 
 
 def _fit_window(window: _tau_window.WindowChoice, tau: np.ndarray, feats: SpectralFeatures, filter_c: float,
-                report: _tau_window.MisfitReport, automatic: bool, findings: list[tuple[str, str]]) -> FitWindow:
+                report: _tau_window.MisfitReport, automatic: bool, findings: list[tuple[str, str]],
+                start_factor: float = 1.0) -> FitWindow:
     """The `FitWindow` a `NoiseFit` carries: the range fitted, what was left out or modelled and why, the
-    misfit verdict and what it did to the intervals."""
+    misfit verdict and what it and the start's bias (``start_factor`` on N, `_start_bias_factor`) did to the
+    intervals."""
     left_out = []
     if window.first > 0:
         why = ("the model cannot describe them (leave-out test)" if automatic else "below tau_range (the user's "
@@ -160,12 +162,13 @@ def _fit_window(window: _tau_window.WindowChoice, tau: np.ndarray, feats: Spectr
         modelled.append("a low-pass filter's negative 1/tau**2 term")
     if window.gauss_markov:
         modelled.append("a first-order Gauss-Markov term")
-    if not report.misfit:
-        intervals = "as fitted"
-    elif report.outside_band:
+    start = f"N's widened by {start_factor:.3g} for the start's bias" if start_factor > 1.0 else ""
+    if report.misfit and report.outside_band:
         intervals = "withheld"
+    elif report.misfit:
+        intervals = f"widened by the Birge ratio {max(report.birge, 1.0):.3g}" + (f"; {start}" if start else "")
     else:
-        intervals = f"widened by the Birge ratio {max(report.birge, 1.0):.3g}"
+        intervals = start or "as fitted"
     return FitWindow(tau_min=window.tau_min, tau_max=window.tau_max, chosen="auto" if automatic else "tau_range",
                      left_out=tuple(left_out), modelled=tuple(modelled), misfit=report.misfit,
                      outside_band=report.outside_band, p_value=report.p_value, birge=report.birge,
@@ -242,11 +245,12 @@ def fit_real(result, y: np.ndarray | None, unit: str | None, *, tau_range: tuple
     fit, filter_c, alpha_model, fitted = _final_fit(curve, window.first, window.last, window.gauss_markov, unit,
                                                     result.method)
     active_fit, c_fit, _ = fitted
-    factor = _start_bias_factor(window.start_bias_var, fit, active_fit)
-    if factor > 1.0:
-        fit = replace(fit, term_list=tuple(_widen(t, factor) if t.name == "N" else t for t in fit.term_list))
-        findings.append(("note", f"N's 68 % interval widened by {factor:.3g}: N from the window's start and from "
-                                 "one point later differ by more than sampling explains (their excess over "
+    start_factor = _start_bias_factor(window.start_bias_var, fit, active_fit)
+    if start_factor > 1.0:
+        fit = replace(fit, term_list=tuple(_widen(t, start_factor) if t.name == "N" else t
+                                           for t in fit.term_list))
+        findings.append(("note", f"N's 68 % interval widened by {start_factor:.3g}: N from the window's start and "
+                                 "from one point later differ by more than sampling explains (their excess over "
                                  "sampling, an estimate of the start's squared bias, joined to N's variance)"))
     lo, hi = window.tau_min, window.tau_max
     if filter_c > 0:
@@ -272,7 +276,8 @@ def fit_real(result, y: np.ndarray | None, unit: str | None, *, tau_range: tuple
             findings.append(("warning", f"MISFIT: {report.describe()}; the 68 % intervals are widened by the "
                                         f"Birge ratio {factor:.2f}"))
         fit = replace(fit, term_list=terms_out)
-    fit = replace(fit, window=replace(_fit_window(window, tau, feats, filter_c, report, tau_range is None, findings),
+    fit = replace(fit, window=replace(_fit_window(window, tau, feats, filter_c, report, tau_range is None, findings,
+                                                  start_factor),
                                       feature_avar=tuple(float(v) for v in f_avar[keep]) if feats.features else (),
                                       filter_c=float(c_fit[active_fit.index(_tau_window.FILTER)])
                                       if _tau_window.FILTER in active_fit else 0.0,

@@ -80,8 +80,9 @@ class FitWindow:
     outside_tau : tuple of float
         The taus (s) where the model leaves the band.
     intervals : str
-        What the misfit did to the 68 % intervals: ``"as fitted"``, ``"widened by the Birge ratio ..."``,
-        ``"withheld"``.
+        What the misfit and the window's start did to the 68 % intervals: ``"as fitted"``, ``"widened by the
+        Birge ratio ..."``, ``"withheld"``, and ``"N's widened by ... for the start's bias"`` (alone or after
+        the Birge ratio) where the stability test's last pair estimates a bias of N at the window's start.
     findings : tuple of (str, str)
         (level, message) pairs for the user, level ``"warning"`` for a misfit, else ``"note"``.
     feature_avar : tuple of float
