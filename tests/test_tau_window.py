@@ -9,6 +9,7 @@ import pytest
 
 from imuavar import allan_variance
 from imuavar import fit as _fit
+from imuavar.accuracy import edf_greenhall
 from imuavar.avar import AllanResult
 from imuavar.fit._auto import fit_real
 from imuavar.fit._readoff import contradictions, curve_minimum, robust_slopes
@@ -361,3 +362,116 @@ def test_predict_is_the_full_fitted_model():
     np.testing.assert_allclose(fit.predict(fit.tau), fit.model_avar + np.asarray(window.feature_avar), rtol=1e-9)
     five = sum(fit.predict_terms(fit.tau).values())
     assert np.max(np.abs(fit.predict(fit.tau) / five - 1)) > 0.05
+
+
+# ------------------------------------------------------------- the automatic fit (fit_real) on exact curves
+EXACT_N, EXACT_FS = 2**20, 100.0
+# scipy.optimize.brentq's stopping rule, as _WlsProblem.interval calls it: |x - root| <= xtol + rtol |x|
+BRENTQ_XTOL, BRENTQ_RTOL = 2e-12, 1e-6
+
+
+def _exact_curve(avar_of_tau) -> AllanResult:
+    """The overlapping octave-grid AllanResult of 2**20 samples at 100 Hz holding ``avar_of_tau(tau)``."""
+    from imuavar.avar import cluster_sizes, n_terms
+
+    m = cluster_sizes(EXACT_N, "octave")
+    tau = m / EXACT_FS
+    return AllanResult(tau=tau, m=m, avar=np.asarray(avar_of_tau(tau), float),
+                       n_terms=n_terms(EXACT_N, m, True), method="overlapping", fs=EXACT_FS, n_samples=EXACT_N,
+                       overlapping=True, grid="octave")
+
+
+def _gls_se(res: AllanResult, names, coefs: dict, k: str) -> float:
+    """Standard error of term k's squared coefficient in the GLS fit of ``names`` with the estimators'
+    covariance (`avar_covariance`) at the coefficients ``coefs``: (X' C**-1 X)**-1."""
+    from imuavar.fit import avar_covariance
+    from imuavar.model import term_basis
+
+    x = term_basis(res.tau, list(names), fs=res.fs)
+    cov = avar_covariance(res.m, res.n_samples, res.fs, **coefs)
+    if coefs.get("R", 0.0) > 0:
+        # the fit's stated weight of a ramp: the variance of a random-walk-FM point of the ramp's AVAR
+        ramp = coefs["R"] ** 2 * res.tau**2 / 2.0
+        edf = np.array([edf_greenhall(-2, 2, int(m), res.n_samples + 1, phase_model="sampled") for m in res.m])
+        cov = cov + np.diag(2.0 * ramp**2 / edf)
+    inv = np.linalg.inv(x.T @ np.linalg.solve(cov, x))
+    return math.sqrt(inv[list(names).index(k), list(names).index(k)])
+
+
+def _brackets_root(f, x: float) -> bool:
+    """f changes sign within brentq's tolerance of x (f increasing)."""
+    tol = BRENTQ_XTOL + BRENTQ_RTOL * abs(x)
+    return f(x - tol) <= 0.0 <= f(x + tol)
+
+
+def test_auto_fit_of_an_exact_curve_reports_each_term_by_its_stated_rules():
+    """On the exact AVAR of N, B and K the automatic fit keeps every point and recovers the truth; each kept
+    term's interval is the set of squared values x with |c - x| <= se(x) (se of the GLS fit with the
+    estimators' covariance at x), its tau range is where it makes up 20 % of the model; the terms the data do
+    not support are dropped with [0, the 68 % upper bound x = se(x)]; each unit is the documented one."""
+    from imuavar.model import avar_model
+
+    truth = {"N": 7e-3, "B": 4e-3, "K": 3e-4}
+    res = _exact_curve(lambda tau: avar_model(tau, fs=EXACT_FS, **truth))
+    real = fit_real(res, None, "deg/s")
+    fit = real.fit
+    tau = res.tau
+    units = {"Q": "deg/s*s", "N": "deg/s/sqrt(Hz)", "B": "deg/s", "K": "deg/s/sqrt(s)", "R": "deg/s/s"}
+    assert [t.name for t in fit.term_list] == list(units)
+    assert {t.name: t.unit for t in fit.term_list} == units
+    total = avar_model(tau, fs=EXACT_FS, **truth)
+    names = list(truth)
+    for name, value in truth.items():
+        term = fit.terms[name]
+        assert term.value == pytest.approx(value, rel=1e-9) and term.note == ""
+        share = avar_model(tau, fs=EXACT_FS, **{name: value}) / total
+        assert term.tau_range == (tau[share >= 0.2].min(), tau[share >= 0.2].max())
+        c = value**2
+
+        def se(x, name=name):
+            return _gls_se(res, names, {**truth, name: math.sqrt(x)}, name)
+
+        assert _brackets_root(lambda x, se=se, c=c: x - c - se(x), term.high**2)
+        assert _brackets_root(lambda x, se=se, c=c: -(c - x - se(x)), term.low**2)
+    for name in ("Q", "R"):
+        term = fit.terms[name]
+        assert math.isnan(term.value) and term.low == 0.0 and math.isnan(term.tau_range[0])
+        assert term.note == ("dropped: the best non-negative fit puts it at 0; [low, high] = [0, 68 % upper "
+                             f"bound {term.high:.4g}]")
+        trial = [*names, name]
+        assert _brackets_root(lambda x, name=name, trial=trial: x - _gls_se(res, trial, {**truth, name: math.sqrt(x)},
+                                                                            name), term.high**2)
+    assert (fit.method, fit.unit, fit.active, fit.covariance, fit.estimator, fit.sampling) == (
+        "wls", "deg/s", ("N", "B", "K"), "model", "overlapping", "point")
+    assert (fit.dof, fit.fs, fit.n_samples) == (tau.size - 3, EXACT_FS, EXACT_N)
+    np.testing.assert_array_equal(fit.tau, tau)
+    np.testing.assert_allclose(fit.model_avar, res.avar, rtol=1e-9)
+    cov = np.array([[_gls_se(res, names, truth, a) for a in names]])
+    np.testing.assert_allclose(np.sqrt(np.diag(fit.coef_cov)), cov[0], rtol=1e-6)
+    window = fit.window
+    assert (window.chosen, window.left_out, window.modelled, window.misfit, window.outside_band) == (
+        "auto", (), (), False, False)
+    assert (window.tau_min, window.tau_max, window.intervals, window.findings) == (tau[0], tau[-1], "as fitted", ())
+    assert window.birge == pytest.approx(math.sqrt(fit.chi2 / fit.dof), rel=1e-12) and window.filter_c == 0.0
+    assert real.findings == () and not real.window.gauss_markov
+
+
+def test_auto_fit_terms_not_fitted_and_terms_too_small_to_read():
+    """Terms left out of ``terms`` are "not fitted" (NaN, in their unit); a kept term that makes up less than
+    20 % of the model everywhere has no tau range, and one within 2 standard errors of 0 says by how many."""
+    from imuavar.model import avar_model
+
+    truth = {"N": 7e-3, "K": 2e-6}
+    res = _exact_curve(lambda tau: avar_model(tau, fs=EXACT_FS, **truth))
+    fit = fit_real(res, None, None, terms=("N", "K")).fit
+    for name, unit in (("Q", "u*s"), ("B", "u"), ("R", "u/s")):
+        term = fit.terms[name]
+        assert (term.unit, term.note) == (unit, "not fitted")
+        assert all(math.isnan(v) for v in (term.value, term.low, term.high, *term.tau_range))
+    k = fit.terms["K"]
+    assert k.value == pytest.approx(truth["K"], rel=1e-6) and k.unit == "u/sqrt(s)"
+    share = avar_model(res.tau, fs=EXACT_FS, K=truth["K"]) / res.avar
+    assert share.max() < 0.2 and math.isnan(k.tau_range[0]) and math.isnan(k.tau_range[1])
+    z = truth["K"] ** 2 / _gls_se(res, ["N", "K"], truth, "K")
+    assert z < 2.0
+    assert k.note == f"contributes < 20 % of the AVAR at every tau; not resolved at 2 standard errors ({z:.2f} se)"
