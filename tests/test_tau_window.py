@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -475,3 +476,173 @@ def test_auto_fit_terms_not_fitted_and_terms_too_small_to_read():
     z = truth["K"] ** 2 / _gls_se(res, ["N", "K"], truth, "K")
     assert z < 2.0
     assert k.note == f"contributes < 20 % of the AVAR at every tau; not resolved at 2 standard errors ({z:.2f} se)"
+
+
+def test_auto_fit_gauss_markov_term_by_the_likelihood_ratio_test_or_asked_for():
+    """A Gauss-Markov hump on an exact N + K curve: the likelihood-ratio test adds the term (its statistic is
+    the drop in chi2 from the fit without it, above the 1 % quantile of chi2(2)); its sigma and correlation
+    time are the truth to the optimiser's 1e-4 in ln T. Asked for on a curve without a hump, it is dropped."""
+    from imuavar._distributions import chi2_isf
+    from imuavar.model import avar_model
+
+    truth = {"N": 7e-3, "K": 3e-4, "gm_sigma": 0.004, "gm_tau": 20.0}
+    res = _exact_curve(lambda tau: avar_model(tau, fs=EXACT_FS, **truth))
+    real = fit_real(res, None, "deg/s", terms=("N", "K"))
+    without = fit_real(res, None, "deg/s", terms=("N", "K"), gauss_markov=False)
+    fit, window = real.fit, real.window
+    assert window.gauss_markov and not without.window.gauss_markov and window.first == without.window.first == 0
+    assert window.gm_delta_chi2 == pytest.approx(without.fit.chi2 - fit.chi2, rel=1e-6)
+    assert window.gm_delta_chi2 > chi2_isf(0.01, 2)
+    assert real.findings == (("note", "a first-order Gauss-Markov term added (likelihood-ratio test: chi2 lower "
+                                      f"by {window.gm_delta_chi2:.1f})"),)
+    assert fit.window.modelled == ("a first-order Gauss-Markov term",) and fit.active == ("N", "K", "GM")
+    # the parameters: N, K, GM_sigma, its correlation time, and the filter term where the fit keeps it
+    assert fit.dof == res.tau.size - 4 - (fit.window.filter_c > 0)
+    sigma, t_c = fit.terms["GM_sigma"], fit.terms["GM_tau"]
+    assert (sigma.unit, t_c.unit) == ("deg/s", "s") and [t.name for t in fit.term_list][-2:] == ["GM_sigma", "GM_tau"]
+    assert t_c.value == pytest.approx(truth["gm_tau"], rel=2e-4) and t_c.low < t_c.value < t_c.high
+    assert sigma.value == pytest.approx(truth["gm_sigma"], rel=2e-4) and sigma.low < sigma.value < sigma.high
+    share = avar_model(res.tau, gm_sigma=truth["gm_sigma"], gm_tau=truth["gm_tau"]) / res.avar
+    assert sigma.tau_range == t_c.tau_range == (res.tau[share >= 0.2].min(), res.tau[share >= 0.2].max())
+    assert t_c.note == "interval where the profiled chi**2 rises by 1; GM_sigma's is conditional on it"
+    assert fit.N == pytest.approx(truth["N"], rel=1e-6) and fit.K == pytest.approx(truth["K"], rel=1e-4)
+    # asked for where there is no hump: the non-negative fit puts it at 0; without a correlation time there
+    # is no upper bound for its sigma
+    plain = _exact_curve(lambda tau: avar_model(tau, fs=EXACT_FS, N=7e-3, K=3e-4))
+    forced = fit_real(plain, None, "deg/s", terms=("N", "K"), gauss_markov=True)
+    assert forced.findings == (("note", "a first-order Gauss-Markov term fitted (asked for: gauss_markov=True)"),)
+    sigma, t_c = forced.fit.terms["GM_sigma"], forced.fit.terms["GM_tau"]
+    why = "dropped: the best non-negative fit puts it at 0; [low, high] = [0, 68 % upper bound nan]"
+    assert (sigma.unit, sigma.low, sigma.note, t_c.unit, t_c.note) == ("deg/s", 0.0, why, "s", why)
+    assert all(math.isnan(v) for v in (sigma.value, sigma.high, t_c.value, t_c.low, t_c.high))
+    assert forced.fit.active == ("N", "K") and forced.fit.N == pytest.approx(7e-3, rel=1e-9)
+
+
+@pytest.mark.parametrize("share", [0.09, 1e-7])
+def test_auto_fit_filter_term_reported_only_when_resolved(share):
+    """An exact N + K curve with a negative 1/tau**2 term -3 F**2 / tau**2 that lowers the first point by
+    `share`: F**2 is fitted (`FitWindow.filter_c`, whether resolved or not); the finding names the share at the
+    window's first tau, and only a filter term 2 standard errors from 0 is reported as modelled."""
+    from imuavar.model import avar_model
+
+    def white(tau):
+        return avar_model(tau, fs=EXACT_FS, N=7e-3, K=3e-4)
+
+    tau0 = EXACT_FS**-1
+    f2 = share * float(white(tau0)) * tau0**2 / 3.0
+    res = _exact_curve(lambda tau: white(tau) - 3.0 * f2 / tau**2)
+    real = fit_real(res, None, None)
+    fit = real.fit
+    assert fit.active == ("N", "K") and fit.window.filter_c == pytest.approx(f2, rel=1e-6)
+    if share > 0.01:
+        assert fit.window.modelled == ("a low-pass filter's negative 1/tau**2 term",)
+        assert real.findings == (("note", "the curve's 1/tau**2 term is negative (a low-pass filter's signature, "
+                                          f"modelled): at tau = {tau0:.3g} s the AVAR is {share:.1%} below the "
+                                          "white-noise line"),)
+    else:
+        assert fit.window.modelled == () and real.findings == ()
+
+
+def test_auto_fit_in_the_users_tau_range():
+    """``tau_range`` is inclusive at both ends; the points outside it are named with their tau range and
+    count; a range holding no tau is refused."""
+    from imuavar.model import avar_model
+
+    truth = {"N": 7e-3, "B": 4e-3, "K": 3e-4}
+    res = _exact_curve(lambda tau: avar_model(tau, fs=EXACT_FS, **truth))
+    tau = res.tau
+    real = fit_real(res, None, None, tau_range=(tau[2], tau[-3]))
+    window, fit = real.window, real.fit
+    assert (window.first, window.last, window.tau_min, window.tau_max) == (2, tau.size - 3, tau[2], tau[-3])
+    assert math.isnan(window.penalty) and np.isnan(window.score).all() and not window.gauss_markov
+    assert window.chi2 == pytest.approx(fit.chi2, abs=1e-12) and window.dof == fit.dof == tau.size - 4 - 3
+    np.testing.assert_array_equal(fit.tau, tau[2:-2])
+    assert fit.window.chosen == "tau_range" and real.findings == ()
+    assert fit.window.left_out == (
+        f"tau {tau[0]:.3g}-{tau[1]:.3g} s (2 points): below tau_range (the user's --tau-min)",
+        f"tau {tau[-2]:.4g}-{tau[-1]:.4g} s (2 points): above tau_range (the user's --tau-max)")
+    for name, value in truth.items():
+        assert getattr(fit, name) == pytest.approx(value, rel=1e-9)
+    # the Gauss-Markov term asked for is fitted in the user's range too
+    assert fit_real(res, None, None, tau_range=(tau[2], tau[-3]), gauss_markov=True).window.gauss_markov
+    with pytest.raises(ValueError, match=re.escape(f"tau_range (100000.0, 1000000.0) s contains none of the "
+                                                   f"curve's tau ({tau[0]:g}..{tau[-1]:g} s)")):
+        fit_real(res, None, None, tau_range=(1e5, 1e6))
+
+
+def test_auto_fit_misfit_widens_or_withholds_the_intervals():
+    """A misfit by the chi-squared test alone widens each 68 % interval about its value by the Birge ratio
+    (the lower end kept >= 0); a model outside the data's band withholds them (NaN, and a note); terms
+    without a value are left as they are."""
+    from dataclasses import replace
+
+    from imuavar.fit._auto import _final_fit
+    from imuavar.fit._window import make_curve
+    from imuavar.model import avar_model
+
+    base = _exact_curve(lambda tau: avar_model(tau, fs=EXACT_FS, N=7e-3, B=4e-3, K=3e-4))
+    for point, factor, outside in ((-3, 3.0, False), (0, 1.05, True)):
+        avar = base.avar.copy()
+        avar[point] *= factor
+        res = replace(base, avar=avar)
+        real = fit_real(res, None, None, tau_range=(0.0, math.inf))
+        report = real.misfit
+        assert report.misfit and report.outside_band == outside
+        last = res.tau.size - 1
+        plain, *_ = _final_fit(make_curve(res, avar), 0, last, False, None, res.method)
+        for got, fitted in zip(real.fit.term_list, plain.term_list, strict=True):
+            if not math.isfinite(fitted.value):
+                assert got == fitted
+            elif outside:
+                note = "; ".join(x for x in (fitted.note, "MISFIT: the model leaves the data's band; not a result")
+                                 if x)
+                assert math.isnan(got.low) and math.isnan(got.high) and got.note == note
+                assert got.value == fitted.value
+            else:
+                f = report.birge
+                assert got.low == pytest.approx(max(fitted.value - f * (fitted.value - fitted.low), 0.0), rel=1e-12)
+                assert got.high == pytest.approx(fitted.value + f * (fitted.high - fitted.value), rel=1e-12)
+        if outside:
+            message = (f"MISFIT: {report.describe()}; the fitted values are not a result and their intervals are "
+                       "withheld")
+            assert real.fit.window.intervals == "withheld"
+        else:
+            assert report.birge > 1.0
+            message = (f"MISFIT: {report.describe()}; the 68 % intervals are widened by the Birge ratio "
+                       f"{report.birge:.2f}")
+            assert real.fit.window.intervals == f"widened by the Birge ratio {report.birge:.3g}"
+        assert real.findings[-1] == ("warning", message)
+        assert (real.fit.window.misfit, real.fit.window.outside_band) == (True, outside)
+        assert real.fit.window.outside_tau == report.outside and real.fit.window.p_value == report.p_value
+
+
+def test_misfit_report_describes_and_judges_only_precise_points():
+    """`MisfitReport.describe` names chi2, dof, p, the Birge ratio and the first six taus outside the band;
+    with ``edf`` only points of at least 30 EDF count; without degrees of freedom there is no test."""
+    tau = np.geomspace(0.1, 100, 10)
+    data = 1.0 / tau
+    low, high = 0.9 * data, 1.1 * data
+    off = data * 1.5
+    report = misfit_report(9.0, 8, tau, off, low, high)
+    assert report.outside == tuple(float(t) for t in tau) and report.outside_band
+    assert report.describe() == (
+        f"chi2 = 9.0 for 8 degrees of freedom (p = {report.p_value:.1g}, Birge ratio {math.sqrt(9 / 8):.2f}); the "
+        "model leaves the data's 99% band at tau = " + ", ".join(f"{t:.3g}" for t in tau[:6]) + " ... s")
+    assert misfit_report(9.0, 8, tau, data, low, high).describe() == (
+        f"chi2 = 9.0 for 8 degrees of freedom (p = {report.p_value:.1g}, Birge ratio 1.06)")
+    six = data.copy()
+    six[:6] *= 1.5
+    assert misfit_report(9.0, 8, tau, six, low, high).describe().endswith(", 2.15, 4.64 s")
+    # two points outside that are not neighbours are no run
+    apart = data.copy()
+    apart[[2, 4]] *= 1.5
+    assert not misfit_report(9.0, 8, tau, apart, low, high).outside_band
+    # points below 30 EDF are left to the chi-squared test; 30 counts
+    edf = np.full(10, 29.0)
+    edf[[3, 4]] = 30.0
+    judged = misfit_report(9.0, 8, tau, off, low, high, edf=edf)
+    assert judged.outside == (float(tau[3]), float(tau[4])) and judged.outside_band and judged.misfit
+    edf[4] = 29.9
+    assert not misfit_report(9.0, 8, tau, off, low, high, edf=edf).misfit
+    none = misfit_report(0.0, 0, tau, data, low, high)
+    assert none.p_value == 1.0 and math.isnan(none.birge) and not none.misfit
