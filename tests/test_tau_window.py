@@ -16,6 +16,7 @@ from imuavar.fit._auto import fit_real
 from imuavar.fit._readoff import contradictions, curve_minimum, robust_slopes
 from imuavar.fit._slopes import _fit_slopes
 from imuavar.fit._window import choose_window, misfit_report
+from imuavar.model import avar_model
 from imuavar.sensor_effects import DecimationFilter, Resonance, SensorEffects
 from imuavar.simulate import NoiseModel
 
@@ -646,3 +647,110 @@ def test_misfit_report_describes_and_judges_only_precise_points():
     assert not misfit_report(9.0, 8, tau, off, low, high, edf=edf).misfit
     none = misfit_report(0.0, 0, tau, data, low, high)
     assert none.p_value == 1.0 and math.isnan(none.birge) and not none.misfit
+
+
+def _hausman(res: AllanResult, a: int) -> float:
+    """The stability statistic between the windows starting at a and a + 1 (module docstring of
+    `imuavar.fit._window`), from the fits of the user's tau ranges [tau_a, inf) and [tau_(a+1), inf)."""
+    fits = [fit_real(res, None, None, tau_range=(res.tau[b], math.inf)).fit for b in (a, a + 1)]
+    (c_a, v_a), (c_b, v_b) = ((f.N**2, f.coef_cov[f.active.index("N"), f.active.index("N")]) for f in fits)
+    return (c_a - c_b) ** 2 / (v_b - v_a)
+
+
+def test_stability_step_moves_the_start_while_n_is_not_stable():
+    """The exact N + B + K curve with its third point 0.75 % low: the leave-out test keeps every point (one
+    point's chi2 drop is below the penalty), but N from the windows starting at 0 and at 1 differ by more than
+    nested windows allow (Hausman's statistic above the chi2(1) 5 % quantile), and so do those from 1 and 2:
+    the start moves two points later. Where the caller forbids testing, it stops there."""
+    from dataclasses import replace
+
+    from imuavar._distributions import chi2_isf
+
+    base = _exact_curve(lambda tau: avar_model(tau, fs=EXACT_FS, N=7e-3, B=4e-3, K=3e-4))
+    avar = base.avar.copy()
+    avar[2] *= 1 - 0.0075
+    res = replace(base, avar=avar)
+    tau = res.tau
+    crit = chi2_isf(0.05, 1)
+    plain = choose_window(res, avar, stabilise=False)
+    assert (plain.first, plain.stability_moves) == (0, 0) and math.isnan(plain.stability_stat)
+    moved = choose_window(res, avar)
+    assert (moved.first, moved.stability_moves) == (2, 2)
+    assert _hausman(res, 0) > crit and _hausman(res, 1) > crit
+    assert moved.stability_stat == pytest.approx(_hausman(res, 1), rel=1e-3)
+    # the window's chi2 is that of the fit from its new start
+    fit2 = fit_real(res, None, None, tau_range=(tau[2], math.inf)).fit
+    assert (moved.chi2, moved.dof) == (pytest.approx(fit2.chi2, rel=1e-6), fit2.dof)
+    # testing stops where the caller says it may not test, and where too few points would be left
+    stop_at_1 = np.ones(tau.size, bool)
+    stop_at_1[1] = False
+    assert choose_window(res, avar, stabilise=stop_at_1).first == 1
+    assert choose_window(res, avar, stabilise=~stop_at_1 & (np.arange(tau.size) > 0)).first == 0
+    assert choose_window(res, avar, min_points=tau.size - 1).first == 1
+    real = fit_real(res, None, None)
+    assert real.window.first == 2
+    assert ("note", f"window start moved 2 point(s) later, to {tau[2]:.3g} s: N there differed "
+                                         "from N with the start one point earlier by more than sampling allows "
+                                         "nested windows (stability test)") in real.findings
+    assert real.fit.window.left_out == (f"tau {tau[0]:.3g}-{tau[1]:.3g} s (2 points): the model cannot describe "
+                                        "them (leave-out test); the last 2 by the stability test (N not stable "
+                                        "against a later start)",)
+
+
+def test_leave_out_rule_scores_and_limits():
+    """The window minimises chi2(a) + c a over the number a of short-tau points left out, c the chi2(1) upper
+    alpha / n quantile; a score is not evaluated once c a alone reaches the best so far; the start never
+    passes the curve's minimum nor leaves fewer than ``min_points`` points."""
+    from dataclasses import replace
+
+    from imuavar._distributions import chi2_isf
+
+    base = _exact_curve(lambda tau: avar_model(tau, fs=EXACT_FS, N=7e-3, B=4e-3, K=3e-4))
+    tau, n = base.tau, base.tau.size
+    avar = base.avar.copy()
+    avar[0] *= 1.02
+    res = replace(base, avar=avar)
+    window = choose_window(res, avar, stabilise=False)
+    assert window.penalty == chi2_isf(0.05 / n, 1)
+    assert window.first == 1 and window.last == n - 1 and (window.tau_min, window.tau_max) == (tau[1], tau[-1])
+    for a in (0, 1):
+        chi2_a = fit_real(res, None, None, tau_range=(tau[a], math.inf)).fit.chi2
+        assert window.score[a] == pytest.approx(chi2_a + window.penalty * a, rel=1e-6, abs=1e-9)
+    # a = 2 costs 2 c, more than the best score (c, at a = 1): not evaluated
+    assert np.isnan(window.score[2:]).all() and window.score[1] < 2 * window.penalty
+    assert window.chi2 == pytest.approx(window.score[1] - window.penalty, abs=1e-9) and window.dof == n - 1 - 3
+    # a looser family-wise level leaves out more readily
+    assert choose_window(res, avar, alpha=0.5, stabilise=False).penalty == chi2_isf(0.5 / n, 1)
+    # every point up to 15 off the model (30 % up and down in turn): the start goes as far as the limits allow
+    bad = base.avar.copy()
+    bad[:15] *= 1.0 + 0.3 * (-1.0) ** np.arange(15)
+    bad_res = replace(base, avar=bad)
+    assert int(np.argmin(bad)) >= 11
+    assert choose_window(bad_res, bad, stabilise=False).first == n - 8
+    assert choose_window(bad_res, bad, stabilise=False, min_points=n - 3).first == 3
+    low = bad.copy()
+    low[5] = 0.5 * bad.min()
+    assert choose_window(replace(base, avar=low), low, stabilise=False).first == 5
+
+
+def test_gauss_markov_grid_and_filter_column():
+    """The Gauss-Markov correlation times profiled run from 10 tau_min (or a decade below tau_max on a window
+    shorter than two decades) to tau_max in 25 geometric steps; the filter term's column is -3 / tau**2."""
+    from imuavar.fit._window import FILTER, gm_grid, make_curve
+    from imuavar.model import term_basis
+
+    grid = gm_grid(np.array([0.01, 0.1, 5.0]))
+    np.testing.assert_allclose(grid, np.geomspace(0.1, 5.0, 25), rtol=1e-14)
+    np.testing.assert_allclose(gm_grid(np.array([0.1, 5.0])), np.geomspace(0.5, 5.0, 25), rtol=1e-14)
+    res = _exact_curve(lambda tau: avar_model(tau, fs=EXACT_FS, N=7e-3))
+    curve = make_curve(res, res.avar, names=("K", "N", "Q"))
+    assert curve.names == ["Q", "N", "K"] and curve.model_names == ["Q", "N", "K", FILTER]
+    assert make_curve(res, res.avar, filter_term=False).model_names == ["Q", "N", "B", "K", "R"]
+    prob = curve.problem(1, 5, True)
+    np.testing.assert_array_equal(prob.tau, res.tau[1:6])
+    np.testing.assert_allclose(prob.gm_grid, gm_grid(res.tau[1:6]), rtol=0)
+    basis = term_basis(prob.tau, ["N", "K"], fs=EXACT_FS)
+    np.testing.assert_allclose(prob.design(["N", FILTER, "K"], None),
+                               np.column_stack([basis[:, 0], -3.0 / prob.tau**2, basis[:, 1]]), rtol=1e-15)
+    np.testing.assert_allclose(prob.design(["N", "K"], None), basis, rtol=1e-15)
+    assert curve.problem(1, 5, False).gm_grid is None
