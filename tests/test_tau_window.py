@@ -754,3 +754,54 @@ def test_gauss_markov_grid_and_filter_column():
                                np.column_stack([basis[:, 0], -3.0 / prob.tau**2, basis[:, 1]]), rtol=1e-15)
     np.testing.assert_allclose(prob.design(["N", "K"], None), basis, rtol=1e-15)
     assert curve.problem(1, 5, False).gm_grid is None
+
+
+@pytest.mark.parametrize("amplitude", [0.05, 3.0])
+def test_auto_fit_takes_spectral_lines_out_or_leaves_them_in(amplitude):
+    """A 0.56 Hz line in white noise + B + K (2**16 samples): found in the periodogram, its AVAR is taken out
+    of the curve before the fit and carried in the window (the fit's curve is the measured one less it); the
+    stability test only tests where the line is under 1 % of the curve. A line so strong that taking it out
+    would leave less than 5 % of the curve somewhere is left in, with a note; such a line also correlates the
+    samples, which the reason for leaving out points names."""
+    from imuavar.accuracy import noise_id
+    from imuavar.sensor_effects import Sinusoid
+    from imuavar.signatures import filter_signature, spectral_features
+
+    y = SensorEffects(BASE, lines=(Sinusoid(0.56, amplitude),)).simulate(2**16, FS, 5).y
+    res = allan_variance(y, FS, "octave")
+    tau = res.tau
+    real = fit_real(res, y, None)
+    fit, window = real.fit, real.window
+    keep = slice(window.first, window.last + 1)
+    found = spectral_features(y, FS, min_share=0.01, tau=tau, avar=res.avar)
+    assert found.features
+    assert real.signature == filter_signature(y)
+    if amplitude < 1:
+        assert real.features.features == found.features
+        f_avar = found.avar(tau)
+        np.testing.assert_array_equal(real.feature_avar, f_avar)
+        np.testing.assert_allclose(fit.avar, res.avar[keep] - f_avar[keep], rtol=1e-12)
+        assert fit.window.feature_avar == tuple(f_avar[keep])
+        assert fit.window.feature_freqs == tuple(found.freqs) and fit.window.feature_power == tuple(found.excess)
+        share = f_avar / res.avar
+        k = int(np.argmax(share))
+        assert real.findings[0] == ("note", f"spectral lines/narrow humps at {found.describe()} modelled from the "
+                                            f"periodogram (up to {share[k]:.0%} of the AVAR, at tau = {tau[k]:.3g} "
+                                            "s) and taken out of the curve before the fit")
+        assert fit.window.modelled[0] == (f"spectral lines/narrow humps at {found.describe()} (their AVAR from the "
+                                          "periodogram, taken out of the curve)")
+        alpha = np.asarray(noise_id(y, res.m, FS).alpha)
+        again = choose_window(res, res.avar - f_avar, alpha_data=alpha, stabilise=f_avar < 0.01 * res.avar)
+        assert (again.first, again.stability_moves, again.chi2) == (window.first, window.stability_moves, window.chi2)
+    else:
+        assert np.any(res.avar - found.avar(tau) <= 0.05 * res.avar)
+        assert real.features.features == () and not np.any(real.feature_avar)
+        np.testing.assert_array_equal(fit.avar, res.avar[keep])
+        assert fit.window.feature_avar == () and fit.window.feature_freqs == ()
+        assert real.findings[0] == ("note", f"spectral features at {found.describe()} left in the curve: taking them "
+                                            "out would leave less than 5 % of it at some tau")
+        assert real.signature.filtered and window.first > 0
+        assert real.findings[1] == ("note", f"fitted tau {window.tau_min:.3g}-{window.tau_max:.4g} s; the "
+                                            f"{window.first} shortest taus ({tau[0]:.3g}-{tau[window.first - 1]:.3g}"
+                                            " s) left out: the model cannot describe them (leave-out test, chi2 "
+                                            f"drop per point > {window.penalty:.1f}); {real.signature.describe()}")
