@@ -488,8 +488,8 @@ def test_auto_fit_gauss_markov_term_by_the_likelihood_ratio_test_or_asked_for():
 
     truth = {"N": 7e-3, "K": 3e-4, "gm_sigma": 0.004, "gm_tau": 20.0}
     res = _exact_curve(lambda tau: avar_model(tau, fs=EXACT_FS, **truth))
-    real = fit_real(res, None, "deg/s", terms=("N", "K"))
-    without = fit_real(res, None, "deg/s", terms=("N", "K"), gauss_markov=False)
+    real = fit_real(res, None, "deg/s")
+    without = fit_real(res, None, "deg/s", gauss_markov=False)
     fit, window = real.fit, real.window
     assert window.gauss_markov and not without.window.gauss_markov and window.first == without.window.first == 0
     assert window.gm_delta_chi2 == pytest.approx(without.fit.chi2 - fit.chi2, rel=1e-6)
@@ -507,6 +507,9 @@ def test_auto_fit_gauss_markov_term_by_the_likelihood_ratio_test_or_asked_for():
     assert sigma.tau_range == t_c.tau_range == (res.tau[share >= 0.2].min(), res.tau[share >= 0.2].max())
     assert t_c.note == "interval where the profiled chi**2 rises by 1; GM_sigma's is conditional on it"
     assert fit.N == pytest.approx(truth["N"], rel=1e-6) and fit.K == pytest.approx(truth["K"], rel=1e-4)
+    for name in ("Q", "B", "R"):  # dropped beside the Gauss-Markov term: bounded at its correlation time
+        term = fit.terms[name]
+        assert term.note.startswith("dropped: the best non-negative fit puts it at 0") and 0 < term.high < math.inf
     # asked for where there is no hump: the non-negative fit puts it at 0; without a correlation time there
     # is no upper bound for its sigma
     plain = _exact_curve(lambda tau: avar_model(tau, fs=EXACT_FS, N=7e-3, K=3e-4))
