@@ -7,7 +7,8 @@ tests to run. A second run of the same module reuses mutmut's cached verdicts; `
 ``--rerun-survivors``) tests those mutants again after the tests changed, ``--fresh`` starts over.
 
 Usage: ``python scripts/mutate.py [MODULE ...] [--fresh] [--rerun-survivors] [--jobs 2]``; with no module, all of
-them. Prints, per module, killed / total and the score, and writes ``build/mutate/<module>/survivors.txt`` (each
+them; ``python scripts/mutate.py MODULE --files FILE ...`` mutates only those files against the module's tests.
+Prints, per module, killed / total and the score, and writes ``build/mutate/<module>/survivors.txt`` (each
 survivor's diff). The survivors' explanations live in ``tests/MUTATION.md``.
 """
 
@@ -58,10 +59,20 @@ def _toml_list(items: list[str]) -> str:
     return "[" + ", ".join(f'"{item}"' for item in items) + "]"
 
 
-def prepare(module: str, fresh: bool) -> Path:
-    """Lay out ``build/mutate/<module>/`` (sources, tests and a pyproject.toml with the module's mutmut section)."""
+def workdir(module: str, files: list[str] | None = None) -> Path:
+    """``build/mutate/<module>/``, or for a run of only some files ``build/mutate/<module>--<file stems>/`` (its
+    own mutmut cache: a narrower ``only_mutate`` in the module's folder would mix two runs' verdicts)."""
+    if not files:
+        return BUILD / module
+    return BUILD / (module + "--" + "-".join(Path(f).stem.lstrip("_") for f in files))
+
+
+def prepare(module: str, fresh: bool, only: list[str] | None = None) -> Path:
+    """Lay out ``build/mutate/<module>/`` (sources, tests and a pyproject.toml with the module's mutmut section);
+    with ``only``, the files to mutate instead of the module's (the module's test selection)."""
     files, selection = MODULES[module]
-    work = BUILD / module
+    files = list(only) if only else files
+    work = workdir(module, only)
     if fresh and work.exists():
         shutil.rmtree(work)
     work.mkdir(parents=True, exist_ok=True)
@@ -186,15 +197,25 @@ def main(argv: list[str] | None = None) -> int:
                              "incrementally, so a function added since has no tests: verdict 'no tests')")
     parser.add_argument("--report", action="store_true", help="only print the last run's results")
     parser.add_argument("--jobs", type=int, default=2, help="mutants tested at once (default 2)")
+    parser.add_argument("--files", nargs="+", default=[], metavar="FILE",
+                        help="mutate only these files (relative to the repository, e.g. the ones changed since the "
+                             "module's last run) against the module's tests; one module only; its own folder "
+                             "build/mutate/<module>--<stems>/")
     args = parser.parse_args(argv)
     modules = args.modules or list(MODULES)
     unknown = [m for m in modules if m not in MODULES]
     if unknown:
         parser.error(f"unknown module {unknown[0]!r}; expected one of {', '.join(MODULES)}")
+    if args.files:
+        if len(modules) != 1:
+            parser.error("--files needs exactly one module (whose tests run)")
+        missing = [f for f in args.files if not (REPO / f).is_file()]
+        if missing:
+            parser.error(f"no such file {missing[0]!r} (paths relative to {REPO})")
     for module in modules:
-        work = BUILD / module
+        work = workdir(module, args.files)
         if not args.report:
-            work = prepare(module, args.fresh)
+            work = prepare(module, args.fresh, args.files)
             if args.remap:
                 (work / "mutants" / "mutmut-stats.json").unlink(missing_ok=True)
             if args.retest_survivors and (work / "mutants").exists():
