@@ -580,9 +580,10 @@ def test_auto_fit_misfit_widens_or_withholds_the_intervals():
     without a value are left as they are."""
     from dataclasses import replace
 
+    from imuavar.accuracy import chi2_interval
     from imuavar.fit._auto import _final_fit
     from imuavar.fit._window import make_curve
-    from imuavar.model import avar_model
+    from imuavar.model import dominant_alpha
 
     base = _exact_curve(lambda tau: avar_model(tau, fs=EXACT_FS, N=7e-3, B=4e-3, K=3e-4))
     for point, factor, outside in ((-3, 3.0, False), (0, 1.05, True)):
@@ -616,6 +617,15 @@ def test_auto_fit_misfit_widens_or_withholds_the_intervals():
                        f"{report.birge:.2f}")
             assert real.fit.window.intervals == f"widened by the Birge ratio {report.birge:.3g}"
         assert real.findings[-1] == ("warning", message)
+        # the band: the data's 99 % chi-squared interval with the EDF of the noise type that dominates the fitted
+        # model at each tau, judged at points of at least 30 EDF
+        fit = real.fit
+        alpha = dominant_alpha(fit.tau, {k: v for k, v in fit.predict_terms(fit.tau).items()})
+        edf = np.array([edf_greenhall(int(a), 2, int(m), res.n_samples + 1, phase_model="sampled")
+                        for a, m in zip(alpha, res.m, strict=True)])
+        band = chi2_interval(avar, edf, 0.99)
+        model = fit.predict(fit.tau)
+        assert report.outside == tuple(fit.tau[((model < band.low) | (model > band.high)) & (edf >= 30)])
         assert (real.fit.window.misfit, real.fit.window.outside_band) == (True, outside)
         assert real.fit.window.outside_tau == report.outside and real.fit.window.p_value == report.p_value
 
