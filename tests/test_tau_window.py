@@ -456,6 +456,8 @@ def test_auto_fit_of_an_exact_curve_reports_each_term_by_its_stated_rules():
     assert (window.tau_min, window.tau_max, window.intervals, window.findings) == (tau[0], tau[-1], "as fitted", ())
     assert window.birge == pytest.approx(math.sqrt(fit.chi2 / fit.dof), rel=1e-12) and window.filter_c == 0.0
     assert real.findings == () and not real.window.gauss_markov
+    # the curve has no hump: the screened likelihood-ratio statistic is the chi2 drop of nothing
+    assert abs(real.window.gm_delta_chi2) < 1e-9
 
 
 def test_auto_fit_terms_not_fitted_and_terms_too_small_to_read():
@@ -510,6 +512,11 @@ def test_auto_fit_gauss_markov_term_by_the_likelihood_ratio_test_or_asked_for():
     for name in ("Q", "B", "R"):  # dropped beside the Gauss-Markov term: bounded at its correlation time
         term = fit.terms[name]
         assert term.note.startswith("dropped: the best non-negative fit puts it at 0") and 0 < term.high < math.inf
+    # asked for, the term is in the model the leave-out test judges: N + a hump is described from the first point,
+    # while N + K alone leaves the hump's rise out (and the window is then too short to test for the hump)
+    hump = _exact_curve(lambda tau: avar_model(tau, fs=EXACT_FS, N=7e-3, gm_sigma=0.02, gm_tau=5.0))
+    assert fit_real(hump, None, None, terms=("N", "K"), gauss_markov=True).window.first == 0
+    assert fit_real(hump, None, None, terms=("N", "K")).window.first > 0
     # asked for where there is no hump: the non-negative fit puts it at 0; without a correlation time there
     # is no upper bound for its sigma
     plain = _exact_curve(lambda tau: avar_model(tau, fs=EXACT_FS, N=7e-3, K=3e-4))
@@ -744,6 +751,11 @@ def test_leave_out_rule_scores_and_limits():
     low = bad.copy()
     low[5] = 0.5 * bad.min()
     assert choose_window(replace(base, avar=low), low, stabilise=False).first == 5
+    # a curve that only rises has its minimum at the first point: nothing is left out, however far off it is
+    rising = _exact_curve(lambda tau: avar_model(tau, fs=EXACT_FS, K=3e-4, R=2e-6))
+    up = rising.avar.copy()
+    up[0] *= 1.02
+    assert int(np.argmin(up)) == 0 and choose_window(replace(rising, avar=up), up, stabilise=False).first == 0
 
 
 def test_gauss_markov_grid_and_filter_column():
