@@ -500,7 +500,9 @@ def test_auto_fit_gauss_markov_term_by_the_likelihood_ratio_test_or_asked_for():
                                       f"by {window.gm_delta_chi2:.1f})"),)
     assert fit.window.modelled == ("a first-order Gauss-Markov term",) and fit.active == ("N", "K", "GM")
     # the parameters: N, K, GM_sigma, its correlation time, and the filter term where the fit keeps it
-    assert fit.dof == res.tau.size - 4 - (fit.window.filter_c > 0)
+    assert fit.dof == window.dof == res.tau.size - 4 - (fit.window.filter_c > 0)
+    # exact: every window start gives the same N, with the Gauss-Markov term in both nested fits
+    assert window.stability_moves == 0 and window.stability_stat < 1e-6
     sigma, t_c = fit.terms["GM_sigma"], fit.terms["GM_tau"]
     assert (sigma.unit, t_c.unit) == ("deg/s", "s") and [t.name for t in fit.term_list][-2:] == ["GM_sigma", "GM_tau"]
     assert t_c.value == pytest.approx(truth["gm_tau"], rel=2e-4) and t_c.low < t_c.value < t_c.high
