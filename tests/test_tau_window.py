@@ -456,6 +456,10 @@ def test_auto_fit_of_an_exact_curve_reports_each_term_by_its_stated_rules():
     assert (window.tau_min, window.tau_max, window.intervals, window.findings) == (tau[0], tau[-1], "as fitted", ())
     assert window.birge == pytest.approx(math.sqrt(fit.chi2 / fit.dof), rel=1e-12) and window.filter_c == 0.0
     assert real.findings == () and not real.window.gauss_markov
+    # without samples no filter signature is looked for and no spectral feature found
+    assert not real.signature.filtered and math.isnan(real.signature.lag1)
+    assert math.isnan(real.signature.standard_error) and real.features.features == ()
+    assert (window.feature_avar, window.feature_freqs, window.feature_power) == ((), (), ())
     # the curve has no hump: the screened likelihood-ratio statistic is the chi2 drop of nothing
     assert abs(real.window.gm_delta_chi2) < 1e-9
 
@@ -583,19 +587,36 @@ def test_auto_fit_in_the_users_tau_range():
         fit_real(res, None, None, tau_range=(1e5, 1e6))
 
 
+def _outside_band(res: AllanResult, real) -> tuple[float, ...]:
+    """The fitted taus where the full fitted model (`NoiseFit.predict`: terms, filter term, spectral features)
+    leaves the data's 99 % chi-squared band, its EDF that of the noise type dominating the fitted terms there,
+    among points of at least 30 EDF (the misfit rule of `imuavar.fit._window`)."""
+    from imuavar.accuracy import chi2_interval
+    from imuavar.model import dominant_alpha
+
+    fit = real.fit
+    keep = slice(real.window.first, real.window.last + 1)
+    contributions = {("GM" if k == "GM_sigma" else k): v for k, v in fit.predict_terms(fit.tau).items()}
+    gm_tau = fit.terms["GM_tau"].value if "GM_tau" in fit.terms else None
+    alpha = dominant_alpha(fit.tau, contributions, gm_tau)
+    edf = np.array([edf_greenhall(int(a), 2, int(m), res.n_samples + 1, overlapping=res.overlapping,
+                                  phase_model="sampled") for a, m in zip(alpha, res.m[keep], strict=True)])
+    band = chi2_interval(res.avar[keep], edf, 0.99)
+    model = fit.predict(fit.tau)
+    return tuple(float(t) for t in fit.tau[((model < band.low) | (model > band.high)) & (edf >= 30)])
+
+
 def test_auto_fit_misfit_widens_or_withholds_the_intervals():
     """A misfit by the chi-squared test alone widens each 68 % interval about its value by the Birge ratio
     (the lower end kept >= 0); a model outside the data's band withholds them (NaN, and a note); terms
     without a value are left as they are."""
     from dataclasses import replace
 
-    from imuavar.accuracy import chi2_interval
     from imuavar.fit._auto import _final_fit
     from imuavar.fit._window import make_curve
-    from imuavar.model import dominant_alpha
 
     base = _exact_curve(lambda tau: avar_model(tau, fs=EXACT_FS, N=7e-3, B=4e-3, K=3e-4))
-    for point, factor, outside in ((-3, 3.0, False), (0, 1.05, True)):
+    for point, factor, outside in ((5, 1.03, False), (0, 1.05, True)):
         avar = base.avar.copy()
         avar[point] *= factor
         res = replace(base, avar=avar)
@@ -626,15 +647,7 @@ def test_auto_fit_misfit_widens_or_withholds_the_intervals():
                        f"{report.birge:.2f}")
             assert real.fit.window.intervals == f"widened by the Birge ratio {report.birge:.3g}"
         assert real.findings[-1] == ("warning", message)
-        # the band: the data's 99 % chi-squared interval with the EDF of the noise type that dominates the fitted
-        # model at each tau, judged at points of at least 30 EDF
-        fit = real.fit
-        alpha = dominant_alpha(fit.tau, {k: v for k, v in fit.predict_terms(fit.tau).items()})
-        edf = np.array([edf_greenhall(int(a), 2, int(m), res.n_samples + 1, phase_model="sampled")
-                        for a, m in zip(alpha, res.m, strict=True)])
-        band = chi2_interval(avar, edf, 0.99)
-        model = fit.predict(fit.tau)
-        assert report.outside == tuple(fit.tau[((model < band.low) | (model > band.high)) & (edf >= 30)])
+        assert report.outside == _outside_band(res, real)
         assert (real.fit.window.misfit, real.fit.window.outside_band) == (True, outside)
         assert real.fit.window.outside_tau == report.outside and real.fit.window.p_value == report.p_value
 
@@ -738,6 +751,10 @@ def test_leave_out_rule_scores_and_limits():
     for a in (0, 1):
         chi2_a = fit_real(res, None, None, tau_range=(tau[a], math.inf)).fit.chi2
         assert window.score[a] == pytest.approx(chi2_a + window.penalty * a, rel=1e-6, abs=1e-9)
+    real = fit_real(res, None, None)
+    assert real.window.first == 1 and real.findings[0] == (
+        "note", f"fitted tau {tau[1]:.3g}-{tau[-1]:.4g} s; the 1 shortest taus ({tau[0]:.3g}-{tau[0]:.3g} s) left "
+                f"out: the model cannot describe them (leave-out test, chi2 drop per point > {window.penalty:.1f})")
     # a = 2 costs 2 c, more than the best score (c, at a = 1): not evaluated
     assert np.isnan(window.score[2:]).all() and window.score[1] < 2 * window.penalty
     assert window.chi2 == pytest.approx(window.score[1] - window.penalty, abs=1e-9) and window.dof == n - 1 - 3
@@ -810,6 +827,7 @@ def test_auto_fit_takes_spectral_lines_out_or_leaves_them_in(amplitude):
         np.testing.assert_allclose(fit.avar, res.avar[keep] - f_avar[keep], rtol=1e-12)
         assert fit.window.feature_avar == tuple(f_avar[keep])
         assert fit.window.feature_freqs == tuple(found.freqs) and fit.window.feature_power == tuple(found.excess)
+        assert real.misfit.outside == _outside_band(res, real)
         share = f_avar / res.avar
         k = int(np.argmax(share))
         assert real.findings[0] == ("note", f"spectral lines/narrow humps at {found.describe()} modelled from the "
