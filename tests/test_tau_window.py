@@ -850,3 +850,20 @@ def test_auto_fit_takes_spectral_lines_out_or_leaves_them_in(amplitude):
                                             f"{window.first} shortest taus ({tau[0]:.3g}-{tau[window.first - 1]:.3g}"
                                             " s) left out: the model cannot describe them (leave-out test, chi2 "
                                             f"drop per point > {window.penalty:.1f}); {real.signature.describe()}")
+
+
+@pytest.mark.parametrize(("sigma", "bounded"), [(0.003, True), (0.001, False)])
+def test_auto_fit_gauss_markov_time_interval_bounded_or_not(sigma, bounded):
+    """The correlation time's interval is where the profiled chi2 rises by 1; a term too weak for the chi2 to
+    rise by 1 anywhere between a twentieth of the first tau and 20 times the last says it is unbounded, with
+    the interval [0, inf)."""
+    res = _exact_curve(lambda tau: avar_model(tau, fs=EXACT_FS, N=7e-3, K=3e-4, gm_sigma=sigma, gm_tau=0.3))
+    t_c = fit_real(res, None, None, terms=("N", "K"), gauss_markov=True).fit.terms["GM_tau"]
+    assert t_c.value == pytest.approx(0.3, rel=2e-4)
+    base = "interval where the profiled chi**2 rises by 1; GM_sigma's is conditional on it"
+    if bounded:
+        assert 0 < t_c.low < 0.3 < t_c.high < math.inf and t_c.note == base
+    else:
+        assert (t_c.low, t_c.high) == (0.0, math.inf)
+        assert t_c.note.startswith(base + "; it never does on the ") and t_c.note.endswith("side: unbounded there")
+        assert "lower " in t_c.note and "upper " in t_c.note
