@@ -580,6 +580,9 @@ def test_auto_fit_in_the_users_tau_range():
         f"tau {tau[-2]:.4g}-{tau[-1]:.4g} s (2 points): above tau_range (the user's --tau-max)")
     for name, value in truth.items():
         assert getattr(fit, name) == pytest.approx(value, rel=1e-9)
+    one = fit_real(res, None, None, tau_range=(tau[1], tau[-2])).fit.window
+    assert one.left_out == (f"tau {tau[0]:.3g}-{tau[0]:.3g} s (1 points): below tau_range (the user's --tau-min)",
+                            f"tau {tau[-1]:.4g}-{tau[-1]:.4g} s (1 points): above tau_range (the user's --tau-max)")
     # the Gauss-Markov term asked for is fitted in the user's range too
     assert fit_real(res, None, None, tau_range=(tau[2], tau[-3]), gauss_markov=True).window.gauss_markov
     with pytest.raises(ValueError, match=re.escape(f"tau_range (100000.0, 1000000.0) s contains none of the "
