@@ -685,6 +685,16 @@ def test_misfit_report_describes_and_judges_only_precise_points():
     assert not misfit_report(9.0, 8, tau, off, low, high, edf=edf).misfit
     none = misfit_report(0.0, 0, tau, data, low, high)
     assert none.p_value == 1.0 and math.isnan(none.birge) and not none.misfit
+    # one degree of freedom is a test: chi2 = 20 has p = 7.7e-6
+    one = misfit_report(20.0, 1, tau, data, low, high)
+    assert one.p_value == pytest.approx(math.erfc(math.sqrt(10.0)), rel=1e-12) and one.misfit
+    assert one.birge == pytest.approx(math.sqrt(20.0), rel=1e-15)
+    # "leaves the band": a model on its edges is inside; a first point alone outside is no run
+    for edge in (low, high):
+        assert misfit_report(9.0, 8, tau, edge, low, high).outside == ()
+    first = data.copy()
+    first[0] *= 1.5
+    assert not misfit_report(9.0, 8, tau, first, low, high).outside_band
 
 
 def _hausman(res: AllanResult, a: int) -> float:
