@@ -531,6 +531,7 @@ def test_auto_fit_gauss_markov_term_by_the_likelihood_ratio_test_or_asked_for():
     sigma, t_c = forced.fit.terms["GM_sigma"], forced.fit.terms["GM_tau"]
     why = "dropped: the best non-negative fit puts it at 0; [low, high] = [0, 68 % upper bound nan]"
     assert (sigma.unit, sigma.low, sigma.note, t_c.unit, t_c.note) == ("deg/s", 0.0, why, "s", why)
+    assert all(math.isnan(v) for v in (*sigma.tau_range, *t_c.tau_range))
     assert all(math.isnan(v) for v in (sigma.value, sigma.high, t_c.value, t_c.low, t_c.high))
     assert forced.fit.active == ("N", "K") and forced.fit.N == pytest.approx(7e-3, rel=1e-9)
 
@@ -669,6 +670,9 @@ def test_misfit_report_describes_and_judges_only_precise_points():
         "model leaves the data's 99% band at tau = " + ", ".join(f"{t:.3g}" for t in tau[:6]) + " ... s")
     assert misfit_report(9.0, 8, tau, data, low, high).describe() == (
         f"chi2 = 9.0 for 8 degrees of freedom (p = {report.p_value:.1g}, Birge ratio 1.06)")
+    seven = data.copy()
+    seven[:7] *= 1.5
+    assert misfit_report(9.0, 8, tau, seven, low, high).describe().endswith(", 4.64 ... s")
     six = data.copy()
     six[:6] *= 1.5
     assert misfit_report(9.0, 8, tau, six, low, high).describe().endswith(", 2.15, 4.64 s")
@@ -735,6 +739,17 @@ def test_stability_step_moves_the_start_while_n_is_not_stable():
     assert choose_window(res, avar, stabilise=stop_at_1).first == 1
     assert choose_window(res, avar, stabilise=~stop_at_1 & (np.arange(tau.size) > 0)).first == 0
     assert choose_window(res, avar, min_points=tau.size - 1).first == 1
+    # the step starts where the leave-out test put the start: the first point 2 % high is left out, the fourth
+    # 1 % low moves the start on from there
+    later = base.avar.copy()
+    later[0] *= 1.02
+    later[3] *= 0.99
+    later_res = replace(base, avar=later)
+    assert choose_window(later_res, later, stabilise=False).first == 1
+    moved = choose_window(later_res, later)
+    assert (moved.first, moved.stability_moves) == (3, 2)
+    assert _hausman(later_res, 1) > crit and _hausman(later_res, 2) > crit
+    assert moved.stability_stat == pytest.approx(_hausman(later_res, 2), rel=1e-3)
     real = fit_real(res, None, None)
     assert real.window.first == 2
     assert ("note", f"window start moved 2 point(s) later, to {tau[2]:.3g} s: N there differed "
