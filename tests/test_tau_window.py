@@ -880,18 +880,16 @@ def test_auto_fit_takes_spectral_lines_out_or_leaves_them_in(amplitude):
                                             f"drop per point > {window.penalty:.1f}); {real.signature.describe()}")
 
 
-@pytest.mark.parametrize(("sigma", "bounded"), [(0.003, True), (0.001, False)])
-def test_auto_fit_gauss_markov_time_interval_bounded_or_not(sigma, bounded):
-    """The correlation time's interval is where the profiled chi2 rises by 1; a term too weak for the chi2 to
-    rise by 1 anywhere between a twentieth of the first tau and 20 times the last says it is unbounded, with
-    the interval [0, inf)."""
-    res = _exact_curve(lambda tau: avar_model(tau, fs=EXACT_FS, N=7e-3, K=3e-4, gm_sigma=sigma, gm_tau=0.3))
+@pytest.mark.parametrize(("sigma", "gm_tau", "unbounded"), [(0.003, 0.3, ""), (0.001, 0.3, "lower upper "),
+                                                        (0.01, 1200.0, "upper ")])
+def test_auto_fit_gauss_markov_time_interval_bounded_or_not(sigma, gm_tau, unbounded):
+    """The correlation time's interval is where the profiled chi2 rises by 1; where it never does between a
+    twentieth of the first tau and 20 times the last (a weak term; a correlation time near the longest tau on
+    its upper side) the note says on which side, and the interval is open there (0 or inf)."""
+    res = _exact_curve(lambda tau: avar_model(tau, fs=EXACT_FS, N=7e-3, K=3e-4, gm_sigma=sigma, gm_tau=gm_tau))
     t_c = fit_real(res, None, None, terms=("N", "K"), gauss_markov=True).fit.terms["GM_tau"]
-    assert t_c.value == pytest.approx(0.3, rel=2e-4)
+    assert t_c.value == pytest.approx(gm_tau, rel=2e-4)
     base = "interval where the profiled chi**2 rises by 1; GM_sigma's is conditional on it"
-    if bounded:
-        assert 0 < t_c.low < 0.3 < t_c.high < math.inf and t_c.note == base
-    else:
-        assert (t_c.low, t_c.high) == (0.0, math.inf)
-        assert t_c.note.startswith(base + "; it never does on the ") and t_c.note.endswith("side: unbounded there")
-        assert "lower " in t_c.note and "upper " in t_c.note
+    assert t_c.note == (base + f"; it never does on the {unbounded}side: unbounded there" if unbounded else base)
+    assert (t_c.low == 0.0) == ("lower" in unbounded) and (t_c.high == math.inf) == ("upper" in unbounded)
+    assert 0.0 <= t_c.low < gm_tau < t_c.high
