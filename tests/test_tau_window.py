@@ -455,7 +455,7 @@ def test_auto_fit_of_an_exact_curve_reports_each_term_by_its_stated_rules():
         "auto", (), (), False, False)
     assert (window.tau_min, window.tau_max, window.intervals, window.findings) == (tau[0], tau[-1], "as fitted", ())
     assert window.birge == pytest.approx(math.sqrt(fit.chi2 / fit.dof), rel=1e-12) and window.filter_c == 0.0
-    assert real.findings == () and not real.window.gauss_markov
+    assert real.findings == () and not real.window.gauss_markov and fit.notes == ()  # its messages: findings
     # without samples no filter signature is looked for and no spectral feature found
     assert not real.signature.filtered and math.isnan(real.signature.lag1)
     assert math.isnan(real.signature.standard_error) and real.features.features == ()
@@ -881,11 +881,13 @@ def test_auto_fit_takes_spectral_lines_out_or_leaves_them_in(amplitude):
 
 
 @pytest.mark.parametrize(("sigma", "gm_tau", "unbounded"), [(0.003, 0.3, ""), (0.001, 0.3, "lower upper "),
-                                                        (0.01, 1200.0, "upper ")])
+                                                        (0.01, 1200.0, "upper "), (0.00155, 0.1, "lower ")])
 def test_auto_fit_gauss_markov_time_interval_bounded_or_not(sigma, gm_tau, unbounded):
     """The correlation time's interval is where the profiled chi2 rises by 1; where it never does between a
     twentieth of the first tau and 20 times the last (a weak term; a correlation time near the longest tau on
-    its upper side) the note says on which side, and the interval is open there (0 or inf)."""
+    its upper side; on its lower side a term a little too weak at the shortest correlation time profiled, 10
+    tau_min, whose interval closes from sigma = 0.0016 on) the note says on which side, and the interval is
+    open there (0 or inf)."""
     res = _exact_curve(lambda tau: avar_model(tau, fs=EXACT_FS, N=7e-3, K=3e-4, gm_sigma=sigma, gm_tau=gm_tau))
     t_c = fit_real(res, None, None, terms=("N", "K"), gauss_markov=True).fit.terms["GM_tau"]
     assert t_c.value == pytest.approx(gm_tau, rel=2e-4)
