@@ -457,8 +457,10 @@ def test_auto_fit_of_an_exact_curve_reports_each_term_by_its_stated_rules():
     assert window.birge == pytest.approx(math.sqrt(fit.chi2 / fit.dof), rel=1e-12) and window.filter_c == 0.0
     assert real.findings == () and not real.window.gauss_markov and fit.notes == ()  # its messages: findings
     # without samples no filter signature is looked for and no spectral feature found
-    assert not real.signature.filtered and math.isnan(real.signature.lag1)
+    assert real.signature.filtered is False and math.isnan(real.signature.lag1)
     assert math.isnan(real.signature.standard_error) and real.features.features == ()
+    assert (real.features.fs, real.features.n_samples) == (EXACT_FS, EXACT_N)
+    assert math.isnan(real.features.false_alarm)
     assert (window.feature_avar, window.feature_freqs, window.feature_power) == ((), (), ())
     # the curve has no hump: the screened likelihood-ratio statistic is the chi2 drop of nothing
     assert abs(real.window.gm_delta_chi2) < 1e-9
@@ -503,6 +505,7 @@ def test_auto_fit_gauss_markov_term_by_the_likelihood_ratio_test_or_asked_for():
     assert real.findings == (("note", "a first-order Gauss-Markov term added (likelihood-ratio test: chi2 lower "
                                       f"by {window.gm_delta_chi2:.1f})"),)
     assert fit.window.modelled == ("a first-order Gauss-Markov term",) and fit.active == ("N", "K", "GM")
+    assert fit.window.findings == real.findings
     # the parameters: N, K, GM_sigma, its correlation time, and the filter term where the fit keeps it
     assert fit.dof == window.dof == res.tau.size - 4 - (fit.window.filter_c > 0)
     # exact: every window start gives the same N, with the Gauss-Markov term in both nested fits
