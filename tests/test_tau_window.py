@@ -898,3 +898,18 @@ def test_auto_fit_gauss_markov_time_interval_bounded_or_not(sigma, gm_tau, unbou
     assert t_c.note == (base + f"; it never does on the {unbounded}side: unbounded there" if unbounded else base)
     assert (t_c.low == 0.0) == ("lower" in unbounded) and (t_c.high == math.inf) == ("upper" in unbounded)
     assert 0.0 <= t_c.low < gm_tau < t_c.high
+
+
+def test_auto_fit_leaves_in_a_line_under_one_percent_of_the_curve():
+    """A 20 Hz line of amplitude 0.03 in white noise + B + K (2**16 samples) stands out of the periodogram, but
+    its AVAR stays under 1 % of the curve at every tau: it is not taken out of the curve."""
+    from imuavar.sensor_effects import Sinusoid
+    from imuavar.signatures import spectral_features
+
+    y = SensorEffects(BASE, lines=(Sinusoid(20.0, 0.03),)).simulate(2**16, FS, 5).y
+    res = allan_variance(y, FS, "octave")
+    found = spectral_features(y, FS)
+    assert found.features and np.max(found.avar(res.tau) / res.avar) < 0.01
+    real = fit_real(res, y, None)
+    assert real.features.features == () and not np.any(real.feature_avar)
+    assert real.fit.window.feature_freqs == () and not any("spectral" in msg for _, msg in real.findings)
