@@ -873,7 +873,7 @@ def test_auto_fit_takes_spectral_lines_out_or_leaves_them_in(amplitude):
         assert np.any(res.avar - found.avar(tau) <= 0.05 * res.avar)
         assert real.features.features == () and not np.any(real.feature_avar)
         np.testing.assert_array_equal(fit.avar, res.avar[keep])
-        assert fit.window.feature_avar == () and fit.window.feature_freqs == ()
+        assert (fit.window.feature_avar, fit.window.feature_freqs, fit.window.feature_power) == ((), (), ())
         assert real.findings[0] == ("note", f"spectral features at {found.describe()} left in the curve: taking them "
                                             "out would leave less than 5 % of it at some tau")
         assert real.signature.filtered and window.first > 0
