@@ -594,7 +594,7 @@ def test_auto_fit_in_the_users_tau_range():
         fit_real(res, None, None, tau_range=(1e5, 1e6))
 
 
-def _outside_band(res: AllanResult, real) -> tuple[float, ...]:
+def _outside_band(res: AllanResult, real, min_edf: float = 30.0) -> tuple[float, ...]:
     """The fitted taus where the full fitted model (`NoiseFit.predict`: terms, filter term, spectral features)
     leaves the data's 99 % chi-squared band, its EDF that of the noise type dominating the fitted terms there,
     among points of at least 30 EDF (the misfit rule of `imuavar.fit._window`)."""
@@ -610,7 +610,7 @@ def _outside_band(res: AllanResult, real) -> tuple[float, ...]:
                                   phase_model="sampled") for a, m in zip(alpha, res.m[keep], strict=True)])
     band = chi2_interval(res.avar[keep], edf, 0.99)
     model = fit.predict(fit.tau)
-    return tuple(float(t) for t in fit.tau[((model < band.low) | (model > band.high)) & (edf >= 30)])
+    return tuple(float(t) for t in fit.tau[((model < band.low) | (model > band.high)) & (edf >= min_edf)])
 
 
 def test_auto_fit_misfit_widens_or_withholds_the_intervals():
@@ -657,6 +657,20 @@ def test_auto_fit_misfit_widens_or_withholds_the_intervals():
         assert report.outside == _outside_band(res, real)
         assert (real.fit.window.misfit, real.fit.window.outside_band) == (True, outside)
         assert real.fit.window.outside_tau == report.outside and real.fit.window.p_value == report.p_value
+
+
+def test_auto_fit_band_ignores_an_imprecise_long_tau_point():
+    """The last point but one (a few EDF) four times the model lies outside its 99 % band, but points below 30
+    EDF are left to the chi-squared test: it is not reported outside."""
+    from dataclasses import replace
+
+    base = _exact_curve(lambda tau: avar_model(tau, fs=EXACT_FS, N=7e-3, B=4e-3, K=3e-4))
+    avar = base.avar.copy()
+    avar[-2] *= 4.0
+    res = replace(base, avar=avar)
+    real = fit_real(res, None, None, tau_range=(0.0, math.inf))
+    assert real.misfit.outside == _outside_band(res, real) == ()
+    assert _outside_band(res, real, min_edf=0.0) == (float(res.tau[-2]),)
 
 
 def test_misfit_report_describes_and_judges_only_precise_points():
