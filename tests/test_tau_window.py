@@ -927,3 +927,34 @@ def test_auto_fit_leaves_in_a_line_under_one_percent_of_the_curve():
     real = fit_real(res, y, None)
     assert real.features.features == () and not np.any(real.feature_avar)
     assert real.fit.window.feature_freqs == () and not any("spectral" in msg for _, msg in real.findings)
+
+
+def _decade_curve(m, **coefs) -> AllanResult:
+    """The exact overlapping AVAR of `coefs` at cluster sizes m of 2**20 samples at 1 Hz (tau = m s)."""
+    from imuavar.avar import n_terms
+
+    m = np.asarray(m, np.int64)
+    tau = m.astype(float)
+    return AllanResult(tau=tau, m=m, avar=avar_model(tau, fs=1.0, **coefs), n_terms=n_terms(2**20, m, True),
+                       method="overlapping", fs=1.0, n_samples=2**20, overlapping=True, grid="octave")
+
+
+def test_gauss_markov_likelihood_ratio_test_level_and_room():
+    """White noise and a hump at 10 s on taus 1, 3, 10, 30, 100 s (exactly two decades) fitted with N alone:
+    the test is made (at least a factor 100 in tau and more than 2 degrees of freedom), and the term is
+    added when the chi2 drops by more than the 1 % quantile of chi2 with 2 degrees of freedom (its sigma and
+    correlation time): a drop of 10.6 adds it, 8.1 does not. On four taus (2 degrees of freedom) no test."""
+    from imuavar._distributions import chi2_isf
+
+    level = chi2_isf(0.01, 2)
+    weak_res = _decade_curve([1, 3, 10, 30, 100], N=0.07, gm_sigma=0.0028, gm_tau=10.0)
+    weak = choose_window(weak_res, weak_res.avar, names=("N",), stabilise=False)
+    assert (weak.first, weak.dof, weak.gauss_markov) == (0, 3, False)
+    # the screened statistic: the chi2 drop a Gauss-Markov term gives, between 0 and the chi2 itself
+    assert 0.0 < weak.gm_delta_chi2 < level and weak.gm_delta_chi2 <= weak.chi2
+    strong_res = _decade_curve([1, 3, 10, 30, 100], N=0.07, gm_sigma=0.003, gm_tau=10.0)
+    strong = choose_window(strong_res, strong_res.avar, names=("N",), stabilise=False)
+    assert strong.gauss_markov and level < strong.gm_delta_chi2 < chi2_isf(0.01, 3)
+    few_res = _decade_curve([1, 5, 20, 100], N=0.07, gm_sigma=0.02, gm_tau=10.0)
+    few = choose_window(few_res, few_res.avar, names=("N",), stabilise=False)
+    assert few.dof == 2 and not few.gauss_markov and math.isnan(few.gm_delta_chi2)
