@@ -521,6 +521,15 @@ def test_auto_fit_gauss_markov_term_by_the_likelihood_ratio_test_or_asked_for():
     for name in ("Q", "B", "R"):  # dropped beside the Gauss-Markov term: bounded at its correlation time
         term = fit.terms[name]
         assert term.note.startswith("dropped: the best non-negative fit puts it at 0") and 0 < term.high < math.inf
+    # the stability step with the term: the third point 0.75 % low moves the start by two, and the window's
+    # chi2 is that of the fit with the term from there
+    from dataclasses import replace
+
+    low = res.avar.copy()
+    low[2] *= 1 - 0.0075
+    moved = fit_real(replace(res, avar=low), None, None)
+    assert (moved.window.first, moved.window.stability_moves, moved.window.gauss_markov) == (2, 2, True)
+    assert moved.window.chi2 == pytest.approx(moved.fit.chi2, rel=1e-6)
     # asked for, the term is in the model the leave-out test judges: N + a hump is described from the first point,
     # while N + K alone leaves the hump's rise out (and the window is then too short to test for the hump)
     hump = _exact_curve(lambda tau: avar_model(tau, fs=EXACT_FS, N=7e-3, gm_sigma=0.02, gm_tau=5.0))
@@ -955,6 +964,17 @@ def test_gauss_markov_likelihood_ratio_test_level_and_room():
     strong_res = _decade_curve([1, 3, 10, 30, 100], N=0.07, gm_sigma=0.003, gm_tau=10.0)
     strong = choose_window(strong_res, strong_res.avar, names=("N",), stabilise=False)
     assert strong.gauss_markov and level < strong.gm_delta_chi2 < chi2_isf(0.01, 3)
+    # with a residual the term cannot take (the middle point 1 % high) the statistic is still the chi2 drop
+    from dataclasses import replace
+
+    off = strong_res.avar.copy()
+    off[2] *= 1.01
+    off_res = replace(strong_res, avar=off)
+    chi2_without, chi2_with = (fit_real(off_res, None, None, terms=("N",), tau_range=(0.0, math.inf),
+                                        gauss_markov=gm).fit.chi2 for gm in (False, True))
+    assert chi2_with > 1.0
+    assert choose_window(off_res, off, names=("N",), stabilise=False).gm_delta_chi2 == pytest.approx(
+        chi2_without - chi2_with, rel=1e-6)
     few_res = _decade_curve([1, 5, 20, 100], N=0.07, gm_sigma=0.02, gm_tau=10.0)
     few = choose_window(few_res, few_res.avar, names=("N",), stabilise=False)
     assert few.dof == 2 and not few.gauss_markov and math.isnan(few.gm_delta_chi2)
