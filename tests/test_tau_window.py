@@ -812,6 +812,12 @@ def test_leave_out_rule_scores_and_limits():
     # a = 2 costs 2 c, more than the best score (c, at a = 1): not evaluated
     assert np.isnan(window.score[2:]).all() and window.score[1] < 2 * window.penalty
     assert window.chi2 == pytest.approx(window.score[1] - window.penalty, abs=1e-9) and window.dof == n - 1 - 3
+    # a point 0.5 % high that no term takes: the screened Gauss-Markov statistic is the chi2 drop the term
+    # gives, between 0 and the chi2 itself
+    bump = base.avar.copy()
+    bump[5] *= 1.005
+    screened = choose_window(replace(base, avar=bump), bump, stabilise=False)
+    assert screened.chi2 > 1.0 and 0.0 <= screened.gm_delta_chi2 <= screened.chi2 and not screened.gauss_markov
     # a looser family-wise level leaves out more readily
     assert choose_window(res, avar, alpha=0.5, stabilise=False).penalty == chi2_isf(0.5 / n, 1)
     # every point up to 15 off the model (30 % up and down in turn): the start goes as far as the limits allow
