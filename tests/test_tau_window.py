@@ -666,6 +666,8 @@ def test_auto_fit_misfit_widens_or_withholds_the_intervals():
         assert report.outside == _outside_band(res, real)
         assert (real.fit.window.misfit, real.fit.window.outside_band) == (True, outside)
         assert real.fit.window.outside_tau == report.outside and real.fit.window.p_value == report.p_value
+        # the user's window is judged with the model fitted in it (no Gauss-Markov term unless asked for)
+        assert (real.window.chi2, real.window.dof) == (pytest.approx(real.fit.chi2, rel=1e-6), real.fit.dof)
 
 
 def test_auto_fit_band_ignores_an_imprecise_long_tau_point():
@@ -896,6 +898,9 @@ def test_auto_fit_takes_spectral_lines_out_or_leaves_them_in(amplitude):
         assert fit.window.modelled[0] == (f"spectral lines/narrow humps at {found.describe()} (their AVAR from the "
                                           "periodogram, taken out of the curve)")
         alpha = np.asarray(noise_id(y, res.m, FS).alpha)
+        # the user's range with samples: the noise types from the samples are cut to it
+        cut = fit_real(res, y, None, tau_range=(tau[0], tau[-3]))
+        assert (cut.window.first, cut.window.last) == (0, tau.size - 3)
         again = choose_window(res, res.avar - f_avar, alpha_data=alpha, stabilise=f_avar < 0.01 * res.avar)
         assert (again.first, again.stability_moves, again.chi2) == (window.first, window.stability_moves, window.chi2)
     else:
