@@ -45,14 +45,14 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
     # result-container test (3 s, of _results.py, which is not mutated here)
     "fit": (["src/imuavar/fit/_wls.py", "src/imuavar/fit/_slopes.py", "src/imuavar/fit/_readoff.py",
              "src/imuavar/fit/_minimum.py"],
-            ["tests/test_fit.py", "tests/test_tau_window.py",
+            ["tests/test_fit.py", "tests/test_tau_window.py", "tests/test_auto_fit.py", "tests/test_window_rule.py",
              "--deselect", "tests/test_fit.py::test_coefficients_never_negative_on_random_curves",
              "--deselect", "tests/test_fit.py::test_multi_axis_container_and_frames"]),
     # the chi-squared and gamma tails the fits and intervals use (scipy.special in place of scipy.stats)
     "distributions": (["src/imuavar/_distributions.py"], ["tests/test_distributions.py"]),
     # the automatic tau window (spectral lines, filter term, Gauss-Markov test, misfit rule)
     "fit_window": (["src/imuavar/fit/_window.py", "src/imuavar/fit/_auto.py"],
-                   ["tests/test_tau_window.py", "tests/test_fit.py",
+                   ["tests/test_tau_window.py", "tests/test_auto_fit.py", "tests/test_window_rule.py", "tests/test_fit.py",
                     "--deselect", "tests/test_fit.py::test_coefficients_never_negative_on_random_curves"]),
 }
 

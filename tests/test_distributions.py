@@ -39,3 +39,9 @@ def test_arrays_broadcast_as_scipy_stats():
     np.testing.assert_array_equal(d.gamma_isf(1e-6, df, scale=1.0 / df),
                                   scipy.stats.gamma.isf(1e-6, df, scale=1.0 / df))
 
+
+
+def test_gamma_isf_default_scale_is_scipy_stats():
+    # scale 1 when not given, as scipy.stats.gamma (the exponential distribution's median is ln 2)
+    assert d.gamma_isf(0.5, 1.0) == scipy.stats.gamma.isf(0.5, 1.0)
+    np.testing.assert_array_equal(d.gamma_isf(1e-6, np.array([1.0, 7.5])), scipy.stats.gamma.isf(1e-6, [1.0, 7.5]))
