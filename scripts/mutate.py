@@ -53,7 +53,8 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
     # the automatic tau window (spectral lines, filter term, Gauss-Markov test, misfit rule)
     "fit_window": (["src/imuavar/fit/_window.py", "src/imuavar/fit/_auto.py"],
                    ["tests/test_tau_window.py", "tests/test_auto_fit.py", "tests/test_window_rule.py",
-                    "tests/test_fit.py", "--deselect", "tests/test_fit.py::test_coefficients_never_negative_on_random_curves"]),
+                    "tests/test_fit.py",
+                    "--deselect", "tests/test_fit.py::test_coefficients_never_negative_on_random_curves"]),
 }
 
 
