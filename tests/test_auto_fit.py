@@ -344,8 +344,8 @@ def test_auto_fit_takes_spectral_lines_out_or_leaves_them_in(amplitude):
                                             f"drop per point > {window.penalty:.1f}); {real.signature.describe()}")
 
 
-@pytest.mark.parametrize(("sigma", "gm_tau", "unbounded"), [(0.003, 0.3, ""), (0.001, 0.3, "lower upper "),
-                                                        (0.01, 1200.0, "upper "), (0.00155, 0.1, "lower ")])
+@pytest.mark.parametrize(("sigma", "gm_tau", "unbounded"), [(0.003, 0.3, ""), (0.001, 0.3, "lower and upper sides"),
+                                                        (0.01, 1200.0, "upper side"), (0.00155, 0.1, "lower side")])
 def test_auto_fit_gauss_markov_time_interval_bounded_or_not(sigma, gm_tau, unbounded):
     """The correlation time's interval is where the profiled chi2 rises by 1; where it never does between a
     twentieth of the first tau and 20 times the last (a weak term; a correlation time near the longest tau on
@@ -356,7 +356,7 @@ def test_auto_fit_gauss_markov_time_interval_bounded_or_not(sigma, gm_tau, unbou
     t_c = fit_real(res, None, None, terms=("N", "K"), gauss_markov=True).fit.terms["GM_tau"]
     assert t_c.value == pytest.approx(gm_tau, rel=2e-4)
     base = "interval where the profiled chi**2 rises by 1; GM_sigma's is conditional on it"
-    assert t_c.note == (base + f"; it never does on the {unbounded}side: unbounded there" if unbounded else base)
+    assert t_c.note == (base + f"; it never does on the {unbounded}: unbounded there" if unbounded else base)
     assert (t_c.low == 0.0) == ("lower" in unbounded) and (t_c.high == math.inf) == ("upper" in unbounded)
     assert 0.0 <= t_c.low < gm_tau < t_c.high
 

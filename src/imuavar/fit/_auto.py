@@ -117,8 +117,9 @@ def _final_fit(curve: _tau_window._Curve, first: int, last: int, gm: bool, unit:
             lo_t, hi_t = prob.gm_tau_interval(active, _whitener(state.weights_cov), gm_tau, state.chi2)
             note = "interval where the profiled chi**2 rises by 1; GM_sigma's is conditional on it"
             if math.isnan(lo_t) or math.isnan(hi_t):
-                note += "; it never does on the " + ("lower " if math.isnan(lo_t) else "") + (
-                    "upper " if math.isnan(hi_t) else "") + "side: unbounded there"
+                sides = " and ".join(side for side, open_ in (("lower", math.isnan(lo_t)), ("upper", math.isnan(hi_t)))
+                                     if open_)
+                note += f"; it never does on the {sides} side{'s' if ' and ' in sides else ''}: unbounded there"
                 lo_t = 0.0 if math.isnan(lo_t) else lo_t
                 hi_t = math.inf if math.isnan(hi_t) else hi_t
             terms.append(Term("GM_tau", gm_tau, lo_t, hi_t, "s", rng, note))
