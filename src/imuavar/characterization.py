@@ -11,6 +11,7 @@ outputs (noise_terms.csv/.md, adev_<sensor>.png/.svg, with ``deviation`` ohdev o
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import os
@@ -377,13 +378,13 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
                                                   "gap-free segments (--on-gap segments)"))
             deviation = "oadev"
     workers = 1 if lazy else axis_workers(n_rows, len(cols))
-    build_kernel = None
+    kernel_task = []
     if method == "wls" and len(segments) <= 1 and grid in ("log", "octave", "decade") and n_rows >= 5:
-        # the fits' covariance kernel depends only on the grid: built first, beside the first axes' checks and
-        # AVAR (as the first task of the axis threads, so that it has a core to itself; one thread: its own)
+        # the fits' covariance kernel depends only on the grid, so it is built beside the first axes' checks and
+        # AVAR: as the axis threads' first task (a core to itself), or on its own thread beside a single one
         sizes = cluster_sizes(n_rows, grid, per_decade=per_decade)
         if workers > 1:
-            build_kernel = kernel_builder(sizes, n_rows, fs)
+            kernel_task = [kernel_builder(sizes, n_rows, fs)]
         else:
             prefetch_kernel(sizes, n_rows, fs)
     if lazy:  # the spike search's running median and the spectral-line search need a column in memory
@@ -428,10 +429,8 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
         finally:
             bar.update(1)
 
-    if build_kernel is None:
-        outcomes = thread_map(analyse, range(len(cols)), workers)
-    else:
-        outcomes = thread_map(lambda j: build_kernel() if j < 0 else analyse(j), range(-1, len(cols)), workers)[1:]
+    tasks = kernel_task + [functools.partial(analyse, j) for j in range(len(cols))]
+    outcomes = thread_map(lambda task: task(), tasks, workers)[len(kernel_task):]
     for col, ((finding, spike), _) in zip(cols, outcomes, strict=True):
         if spike is not None:
             spikes[col] = spike

@@ -117,9 +117,8 @@ def _final_fit(curve: _tau_window._Curve, first: int, last: int, gm: bool, unit:
             lo_t, hi_t = prob.gm_tau_interval(active, _whitener(state.weights_cov), gm_tau, state.chi2)
             note = "interval where the profiled chi**2 rises by 1; GM_sigma's is conditional on it"
             if math.isnan(lo_t) or math.isnan(hi_t):
-                sides = " and ".join(side for side, open_ in (("lower", math.isnan(lo_t)), ("upper", math.isnan(hi_t)))
-                                     if open_)
-                note += f"; it never does on the {sides} side{'s' if ' and ' in sides else ''}: unbounded there"
+                sides = [side for side, bound in (("lower", lo_t), ("upper", hi_t)) if math.isnan(bound)]
+                note += f"; it never does on the {' and '.join(sides)} side{'s' * (len(sides) > 1)}: unbounded there"
                 lo_t = 0.0 if math.isnan(lo_t) else lo_t
                 hi_t = math.inf if math.isnan(hi_t) else hi_t
             terms.append(Term("GM_tau", gm_tau, lo_t, hi_t, "s", rng, note))
