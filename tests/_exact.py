@@ -20,15 +20,22 @@ EXACT_N, EXACT_FS = 2**20, 100.0
 BRENTQ_XTOL, BRENTQ_RTOL = 2e-12, 1e-6
 
 
+def _curve_at(m, fs: float, avar_of_tau) -> AllanResult:
+    """The overlapping AllanResult of 2**20 samples at ``fs`` Hz at cluster sizes ``m``, holding
+    ``avar_of_tau(m / fs)``."""
+    from imuavar.avar import n_terms
+
+    m = np.asarray(m, np.int64)
+    tau = m / fs
+    return AllanResult(tau=tau, m=m, avar=np.asarray(avar_of_tau(tau), float), n_terms=n_terms(EXACT_N, m, True),
+                       method="overlapping", fs=fs, n_samples=EXACT_N, overlapping=True, grid="octave")
+
+
 def _exact_curve(avar_of_tau) -> AllanResult:
     """The overlapping octave-grid AllanResult of 2**20 samples at 100 Hz holding ``avar_of_tau(tau)``."""
-    from imuavar.avar import cluster_sizes, n_terms
+    from imuavar.avar import cluster_sizes
 
-    m = cluster_sizes(EXACT_N, "octave")
-    tau = m / EXACT_FS
-    return AllanResult(tau=tau, m=m, avar=np.asarray(avar_of_tau(tau), float),
-                       n_terms=n_terms(EXACT_N, m, True), method="overlapping", fs=EXACT_FS, n_samples=EXACT_N,
-                       overlapping=True, grid="octave")
+    return _curve_at(cluster_sizes(EXACT_N, "octave"), EXACT_FS, avar_of_tau)
 
 
 def _gls_se(res: AllanResult, names, coefs: dict, k: str) -> float:
@@ -83,9 +90,4 @@ def _hausman(res: AllanResult, a: int) -> float:
 
 def _decade_curve(m, **coefs) -> AllanResult:
     """The exact overlapping AVAR of `coefs` at cluster sizes m of 2**20 samples at 1 Hz (tau = m s)."""
-    from imuavar.avar import n_terms
-
-    m = np.asarray(m, np.int64)
-    tau = m.astype(float)
-    return AllanResult(tau=tau, m=m, avar=avar_model(tau, fs=1.0, **coefs), n_terms=n_terms(2**20, m, True),
-                       method="overlapping", fs=1.0, n_samples=2**20, overlapping=True, grid="octave")
+    return _curve_at(m, 1.0, lambda tau: avar_model(tau, fs=1.0, **coefs))
