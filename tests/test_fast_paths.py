@@ -7,6 +7,9 @@ from the rounding the two differ by.
 from __future__ import annotations
 
 import dataclasses
+import errno
+import os
+import sys
 
 import numpy as np
 import pytest
@@ -213,3 +216,68 @@ def test_axis_threads_run_with_a_short_switch_interval_and_give_the_callers_back
     release.set()
     worker.join()
     assert sys.getswitchinterval() == before
+
+
+linux_only = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="forked_map forks on Linux only")
+
+
+@linux_only
+@pytest.mark.parametrize("workers", [2, 3])
+def test_forked_map_runs_items_in_other_processes_and_keeps_their_order(workers):
+    import threading
+
+    from imuavar._threads import forked_map
+
+    lock = threading.Lock()  # a closure over a lock cannot be pickled: the children inherit it by the fork
+
+    def where(x):
+        with lock:
+            return x * x, os.getpid()
+
+    out = forked_map(where, range(7), workers)
+    assert [v for v, _ in out] == [x * x for x in range(7)]
+    pids = [p for _, p in out]
+    assert pids[0::workers] == [os.getpid()] * len(pids[0::workers])
+    assert len(set(pids)) == workers and all(p != os.getpid() for k, p in enumerate(pids) if k % workers)
+
+
+@linux_only
+def test_forked_map_raises_a_childs_exception_and_reports_a_child_that_died():
+    from imuavar._threads import forked_map
+
+    def full(x):
+        if x == 1:
+            raise OSError(errno.ENOSPC, f"could not write figure {x}")
+        return x
+
+    with pytest.raises(OSError, match="could not write figure 1") as info:
+        forked_map(full, [0, 1], 2)
+    assert info.value.errno == errno.ENOSPC
+
+    def dies(x):
+        if x == 1:
+            os._exit(3)
+        return x
+
+    with pytest.raises(RuntimeError, match=r"ended without a result \(exit code 3\)"):
+        forked_map(dies, [0, 1], 2)
+
+
+@linux_only
+def test_forked_map_stops_and_reaps_its_children_when_this_process_fails(tmp_path):
+    import time
+
+    from imuavar._threads import forked_map
+
+    def task(x):
+        if x == 0:
+            while not (tmp_path / "child").exists():
+                time.sleep(0.01)
+            raise ValueError("the parent's own share failed")
+        (tmp_path / "child").write_text(str(os.getpid()))
+        time.sleep(60)
+
+    with pytest.raises(ValueError, match="own share failed"):
+        forked_map(task, [0, 1], 2)
+    with pytest.raises(ProcessLookupError):  # killed and reaped: no such process, not even a zombie
+        os.kill(int((tmp_path / "child").read_text()), 0)

@@ -81,7 +81,11 @@ def test_a_run_into_a_locked_folder_fails_at_once_and_changes_nothing(tmp_path, 
     assert _snapshot(out) == before
 
 
-def test_a_write_error_names_the_file_and_keeps_the_old_set(tmp_path, monkeypatch, capsys):
+@pytest.mark.parametrize("sensor", ["gyro", "accel"])  # (drawn in this process and in a forked one)
+def test_a_write_error_names_the_file_and_keeps_the_old_set(tmp_path, monkeypatch, capsys, sensor):
+    from imuavar import characterization
+
+    monkeypatch.setattr(characterization, "cores", lambda: 2)
     log = _write_log(tmp_path / "log.csv")
     out = tmp_path / "out"
     assert main(["analyze", str(log), "--out", str(out)]) == 0
@@ -91,7 +95,7 @@ def test_a_write_error_names_the_file_and_keeps_the_old_set(tmp_path, monkeypatc
     real = imuavar.plotting.savefig
 
     def disk_full(fig, directory, name, *, formats=("png", "svg"), **kw):
-        if formats == ("svg",) and name == "adev_gyro":
+        if formats == ("svg",) and name == f"adev_{sensor}":
             raise OSError(errno.ENOSPC, "No space left on device")
         return real(fig, directory, name, formats=formats, **kw)
 
@@ -99,9 +103,23 @@ def test_a_write_error_names_the_file_and_keeps_the_old_set(tmp_path, monkeypatc
     other = _write_log(tmp_path / "other.csv", seed=9)
     assert main(["analyze", str(other), "--out", str(out)]) == 1
     err = capsys.readouterr().err
-    assert f"could not write {out.resolve() / 'adev_gyro.svg'}: No space left on device" in err
+    assert f"could not write {out.resolve() / f'adev_{sensor}.svg'}: No space left on device" in err
     assert "\n" not in err.strip()
     assert _snapshot(out) == before and _leftovers(tmp_path) == []
+
+
+def test_figures_drawn_side_by_side_in_processes_are_the_files_drawn_one_by_one(tmp_path, monkeypatch):
+    from imuavar import characterization
+
+    log = _write_log(tmp_path / "log.csv", columns=("ax", "ay", "gx", "gz"))
+    folders = {}
+    for workers in (1, 2):
+        monkeypatch.setattr(characterization, "cores", lambda w=workers: w)
+        folders[workers] = tmp_path / f"out{workers}"
+        assert main(["analyze", str(log), "--out", str(folders[workers]), "--deviation", "ohdev"]) == 0
+    one, two = _snapshot(folders[1]), _snapshot(folders[2])
+    assert {"adev_gyro.svg", "ohdev_accel.png"} <= set(one) and one == two
+    assert json.loads(one["summary.json"])["outputs"] == json.loads(two["summary.json"])["outputs"]
 
 
 def test_interrupt_while_writing_leaves_the_old_set(tmp_path, monkeypatch, capsys):

@@ -14,7 +14,7 @@ import os
 import sys
 import threading
 from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 from typing import Any, TypeVar
 
 F = TypeVar("F", bound=Callable[..., Any])
@@ -122,6 +122,79 @@ def thread_map(func: Callable[[Any], Any], items, workers: int) -> list:
         return list(pool.map(func, items))
 
 
+def forked_map(func: Callable[[Any], Any], items, workers: int) -> list:
+    """``[func(x) for x in items]``, the items shared between this process and ``workers - 1`` forked copies of it.
+
+    For work that holds the GIL, which threads cannot run side by side (drawing and saving matplotlib
+    figures). A child inherits everything (``func`` and the items need not be picklable); it sends back its
+    results, which must be, or the exception it raised, which is raised here. Items go to the processes in
+    turn (item ``k`` to process ``k % workers``). Where ``os.fork`` is not safe (other than Linux) or
+    ``workers`` is 1, the items run here in order.
+
+    Examples
+    --------
+    >>> forked_map(abs, [-1, 2, -3], workers=2)
+    [1, 2, 3]
+    """
+    import pickle
+
+    items = list(items)
+    workers = min(workers, len(items))
+    if workers <= 1 or not sys.platform.startswith("linux"):
+        return [func(x) for x in items]
+    children = []
+    try:
+        for w in range(1, workers):
+            read_end, write_end = os.pipe()
+            pid = os.fork()
+            if pid == 0:  # the child: its share, then straight out (no atexit handlers, no inherited buffers)
+                try:
+                    os.close(read_end)
+                    _child_run(func, items[w::workers], write_end)
+                finally:
+                    os._exit(0)
+            os.close(write_end)
+            children.append((w, pid, read_end))
+        results: list = [None] * len(items)
+        results[0::workers] = [func(x) for x in items[0::workers]]
+        while children:
+            w, pid, read_end = children.pop(0)
+            with os.fdopen(read_end, "rb") as pipe:
+                message = pipe.read()
+            _, status = os.waitpid(pid, 0)
+            if not message:
+                raise RuntimeError("a forked worker process ended without a result (exit code "
+                                   f"{os.waitstatus_to_exitcode(status)})")
+            ok, payload = pickle.loads(message)
+            if not ok:
+                raise payload
+            results[w::workers] = payload
+        return results
+    finally:
+        for _, pid, read_end in children:  # the parent failed first: stop and reap the others
+            with suppress(OSError):
+                os.close(read_end)
+            with suppress(OSError):
+                os.kill(pid, 9)
+            with suppress(OSError):
+                os.waitpid(pid, 0)
+
+
+def _child_run(func: Callable[[Any], Any], items: list, write_end: int) -> None:
+    """A forked child's share of `forked_map`: its results, or the exception it raised, pickled to the pipe."""
+    import pickle
+
+    try:
+        message = pickle.dumps((True, [func(x) for x in items]))
+    except BaseException as exc:  # noqa: BLE001  (every failure goes back to the parent)
+        try:
+            message = pickle.dumps((False, exc))
+        except Exception:  # noqa: BLE001  (an exception that cannot be pickled: its text)
+            message = pickle.dumps((False, RuntimeError(f"{type(exc).__name__}: {exc}")))
+    with os.fdopen(write_end, "wb") as pipe:
+        pipe.write(message)
+
+
 #: Extra working memory (bytes) allowed for analysing axes side by side: a column's analysis holds about 16
 #: column-sized temporaries, so a 20-million-row log (160 MB per column) is analysed one axis at a time and
 #: its peak stays within 3x the data.
@@ -130,20 +203,25 @@ _PARALLEL_MEMORY = 512 * 2**20
 
 def axis_workers(n_rows: int, n_axes: int) -> int:
     """Threads for analysing ``n_axes`` columns of ``n_rows`` samples: one per core (at most one per axis)
-    while the extra memory stays within `_PARALLEL_MEMORY`. ``OMP_NUM_THREADS``, when set, caps it: a dask
-    worker (one process of `imuavar.fleet`) has it at 1, so a fleet's processes do not each start threads.
+    while the extra memory stays within `_PARALLEL_MEMORY` (`cores` counts them).
 
     Examples
     --------
     >>> axis_workers(20_000_000, 6)
     1
     """
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    by_memory = 1 + _PARALLEL_MEMORY // (16 * 8 * max(n_rows, 1))
+    return int(max(1, min(cores(), n_axes, by_memory)))
+
+
+def cores() -> int:
+    """The cores this process may run on; ``OMP_NUM_THREADS``, when set, caps it (a dask worker of
+    `imuavar.fleet` has it at 1, so a fleet's processes do not each start threads or processes)."""
+    count = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
     cap = os.environ.get("OMP_NUM_THREADS", "").strip()
     if cap.isdigit() and int(cap) > 0:
-        cores = min(cores, int(cap))
-    by_memory = 1 + _PARALLEL_MEMORY // (16 * 8 * max(n_rows, 1))
-    return int(max(1, min(cores, n_axes, by_memory)))
+        count = min(count, int(cap))
+    return count
 
 
 def import_in_background(module: str) -> threading.Thread:

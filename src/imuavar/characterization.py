@@ -24,7 +24,7 @@ import numpy as np
 
 from . import units as _units
 from ._columns import as_columns, rate, units_of
-from ._threads import axis_workers, thread_map, with_single_blas_thread
+from ._threads import axis_workers, cores, forked_map, thread_map, with_single_blas_thread
 from .accuracy import ConfidenceIntervals, confidence_intervals
 from .accuracy._covariance import kernel_builder, prefetch_kernel
 from .avar import AllanResult, allan_variance, cluster_sizes, segmented_avar
@@ -256,7 +256,7 @@ class Characterization:
         """
         import matplotlib.pyplot as plt
 
-        from ._outdir import write_folder
+        from ._outdir import Staging, write_folder
         from .plotting import freeze_layout, savefig
         from .report import write_table
 
@@ -267,14 +267,24 @@ class Characterization:
                     write_table(table, stage.root, "noise_terms", formats=(fmt,))
             named = [(f"adev_{kind}", fig) for kind, fig in self.figures().items()]
             named += [(f"{self.deviation}_{kind}", fig) for kind, fig in self.deviation_figures().items()]
-            for name, fig in named:
-                try:
-                    layout = freeze_layout(fig)  # one layout for both formats, each written in its own stage file
-                    for fmt in ("png", "svg"):
-                        with stage.file(f"{name}.{fmt}"):
-                            savefig(fig, stage.root, name, formats=(fmt,), layout=layout)
-                finally:
+            files = [f"{name}.{fmt}" for name, _ in named for fmt in ("png", "svg")]
+
+            def render(item) -> None:
+                name, fig = item
+                scratch = Staging(stage.root, stage.target)  # its error messages; the names are kept below
+                layout = freeze_layout(fig)  # one layout for both formats, each written in its own stage file
+                for fmt in ("png", "svg"):
+                    with scratch.file(f"{name}.{fmt}"):
+                        savefig(fig, stage.root, name, formats=(fmt,), layout=layout)
+
+            try:  # drawing holds the GIL: the figures are drawn in processes side by side
+                forked_map(render, named, cores())
+            finally:
+                for _, fig in named:
                     plt.close(fig)
+            for name in files:
+                with stage.file(name):
+                    pass
             if self.kalibr_yaml is not None:
                 with stage.file("imu.yaml") as path:
                     path.write_text(self.kalibr_yaml, encoding="utf-8")
