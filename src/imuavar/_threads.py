@@ -13,6 +13,7 @@ import functools
 import os
 import sys
 import threading
+import warnings
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager, suppress
 from typing import Any, TypeVar
@@ -146,7 +147,12 @@ def forked_map(func: Callable[[Any], Any], items, workers: int) -> list:
     try:
         for w in range(1, workers):
             read_end, write_end = os.pipe()
-            pid = os.fork()
+            with warnings.catch_warnings():
+                # Python 3.12+ warns of forking a process with threads (BLAS workers, tqdm's monitor): a child
+                # could inherit a lock one of them held. The callers' children draw figures and write files,
+                # which take none of those locks
+                warnings.filterwarnings("ignore", "This process .* is multi-threaded", DeprecationWarning)
+                pid = os.fork()
             if pid == 0:  # the child: its share, then straight out (no atexit handlers, no inherited buffers)
                 try:
                     os.close(read_end)
