@@ -163,7 +163,7 @@ def test_summary_keeps_its_schema_and_adds_versions(tmp_path, capsys):
     assert {"source", "fs_hz", "n_samples", "duration_s", "method", "grid", "outputs", "axes", "notes"} <= set(summary)
     assert set(summary["axes"]["gx"]) >= {"unit", "quoted", "si", "notes"}
     assert summary["axes"]["gx"]["si"]["N"]["unit"] == "rad/s/sqrt(Hz)"
-    assert summary["schema_version"] == 3 and summary["imuavar_version"] == imuavar.__version__
+    assert summary["schema_version"] == 4 and summary["imuavar_version"] == imuavar.__version__
     assert summary["outputs"][-1] == "summary.json" and summary["rostopic"] is None
 
 

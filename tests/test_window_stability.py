@@ -126,3 +126,33 @@ def test_fit_real_joins_the_start_bias_to_n_alone(grid, monkeypatch):
     assert any("N's 68 % interval widened" in msg for _, msg in real.findings)
     # and the window says so wherever its intervals are reported (summary.json, noise_terms, imu.yaml)
     assert real.fit.window.intervals == f"N's widened by {factor:.3g} for the start's bias"
+    assert real.fit.window.start_factor == pytest.approx(factor, rel=1e-12)
+    assert real.fit.window.intervals_of("N") == real.fit.window.intervals
+    assert real.fit.window.intervals_of("B") == "as fitted"
+
+
+def test_each_row_of_a_misfit_says_what_was_done_to_its_own_interval():
+    """The table's mark (`misfit_label`) and the plot's legend follow the window's verdict: under a failed
+    chi-squared test every row says 'widened by the Birge ratio', only N's also names the start's bias;
+    where the model leaves the band the rows and the legend say 'not a result'."""
+    from types import SimpleNamespace
+
+    from imuavar.characterization import misfit_label
+    from imuavar.fit import FitWindow
+    from imuavar.plotting import _misfit_legend
+
+    widened = FitWindow(tau_min=0.1, tau_max=100.0, chosen="auto", misfit=True, birge=1.48, start_factor=2.69)
+    fit = SimpleNamespace(window=widened)
+    assert misfit_label(fit, "N") == ("MISFIT: intervals widened by the Birge ratio 1.48; N's widened by 2.69 "
+                                      "for the start's bias")
+    assert misfit_label(fit, "B") == misfit_label(fit, "GM_tau") == "MISFIT: intervals widened by the Birge ratio 1.48"
+    assert _misfit_legend(widened) == " - MISFIT, intervals ×1.48 (Birge)"
+    # a Birge ratio below 1 widens nothing: the factor is at least 1
+    assert misfit_label(SimpleNamespace(window=FitWindow(0.1, 1.0, "auto", misfit=True, birge=0.7)), "K") == (
+        "MISFIT: intervals widened by the Birge ratio 1")
+    withheld = FitWindow(0.1, 100.0, "auto", misfit=True, outside_band=True, birge=3.0, start_factor=2.0)
+    assert {misfit_label(SimpleNamespace(window=withheld), t) for t in ("N", "B")} == {
+        "MISFIT: not a result (intervals withheld)"}
+    assert _misfit_legend(withheld) == " - MISFIT, not a result"
+    fitted = FitWindow(0.1, 100.0, "auto", start_factor=2.0)
+    assert misfit_label(SimpleNamespace(window=fitted), "N") == "" and _misfit_legend(fitted) == ""

@@ -36,11 +36,12 @@ from .model import TERMS
 
 __all__ = ["SCHEMA_VERSION", "Characterization", "Finding", "characterize"]
 
-SCHEMA_VERSION = 3
+SCHEMA_VERSION = 4
 """Version of summary.json. Versions only add keys: 1 had no ``schema_version``; 2 adds it, ``imuavar_version``,
 ``findings``, ``skipped_axes``, ``rostopic`` and ``update_rate_hz``; 3 adds per axis ``window`` (the tau range
 fitted, what was left out or modelled and why, the misfit verdict: `imuavar.fit.FitWindow.as_dict`),
-``misfit``, and top-level ``spikes`` (per axis with spikes: count, first sample indices, whether excluded)."""
+``misfit``, and top-level ``spikes`` (per axis with spikes: count, first sample indices, whether excluded); 4 adds
+``window.n_start_factor`` (N's interval widening for the window start's bias, 1 if none)."""
 
 SENSORS: tuple[str, ...] = ("gyro", "accel")
 
@@ -167,8 +168,10 @@ class Characterization:
         frames = []
         for col in self.columns:
             if col in self.fits:
-                mark = "; ".join(x for x in (misfit_label(self.fits[col]), self._spike_label(col)) if x)
-                frames.append(self.fits[col].to_frame(units).assign(axis=col, fit=mark))
+                frame = self.fits[col].to_frame(units)
+                marks = ["; ".join(x for x in (misfit_label(self.fits[col], term), self._spike_label(col)) if x)
+                         for term in frame["term"]]
+                frames.append(frame.assign(axis=col, fit=marks))
             elif col in self.skipped:
                 note = f"axis not analysed: {self.skipped[col]}"
                 frames.append(pd.DataFrame([{"term": t, "value": math.nan, "low": math.nan, "high": math.nan,
@@ -529,15 +532,17 @@ def _readoff_check(col: str, fit: NoiseFit, readoff: NoiseFit, factor: float = 2
     return out
 
 
-def misfit_label(fit: NoiseFit) -> str:
+def misfit_label(fit: NoiseFit, term: str | None = None) -> str:
     """The mark a fit's rows carry in noise_terms.md/.csv: ``""`` when the model describes the curve, else
-    ``"MISFIT: not a result (intervals withheld)"`` or ``"MISFIT: intervals widened by the Birge ratio ..."``."""
+    ``"MISFIT: not a result (intervals withheld)"`` or ``"MISFIT: intervals widened by the Birge ratio ..."``;
+    the row of ``term`` says what was done to that term's interval (`imuavar.fit.FitWindow.intervals_of`: N's
+    may also be widened for the window start's bias)."""
     w = fit.window
     if w is None or not w.misfit:
         return ""
     if w.outside_band:
         return "MISFIT: not a result (intervals withheld)"
-    return f"MISFIT: intervals {w.intervals}"
+    return f"MISFIT: intervals {w.intervals if term is None else w.intervals_of(term)}"
 
 
 def _kalibr(fits: Mapping[str, NoiseFit], unit_of: Mapping[str, str], fs: float, rostopic: str | None

@@ -281,7 +281,8 @@ def plot_adev_fit(results: dict, fits: dict, *, bands: dict | None = None, unit:
     fits : dict of str -> NoiseFit
         `imuavar.fit_noise` of each result, same keys. A fit with a `imuavar.fit.FitWindow` is drawn over the
         tau range it fitted (shaded), as fitted (filter term and spectral lines included), dashed and labelled
-        "MISFIT, not a result" when the model does not describe the curve.
+        "MISFIT, not a result" where the model leaves the data's band (intervals withheld), "MISFIT, intervals
+        x<Birge ratio>" where only the chi-squared test fails.
     bands : dict of str -> (low, high), optional
         ADEV confidence bounds per axis (e.g. from `imuavar.confidence_intervals`).
     unit : str
@@ -306,7 +307,7 @@ def plot_adev_fit(results: dict, fits: dict, *, bands: dict | None = None, unit:
             # the model as fitted (with a filter term and spectral lines) over the tau range fitted, shaded;
             # dashed and labelled when the model does not describe the curve: never drawn as a result
             model = fit.predict(fit.tau)
-            label = f"{name} fit" + (" - MISFIT, not a result" if window.misfit else "")
+            label = f"{name} fit" + _misfit_legend(window)
             ax.loglog(fit.tau, np.sqrt(model), "--" if window.misfit else "-", color=color, lw=1.2, label=label)
             ax.axvspan(window.tau_min, window.tau_max, color=color, alpha=0.06, lw=0,
                        label=f"{name} tau range fitted")
@@ -321,6 +322,15 @@ def plot_adev_fit(results: dict, fits: dict, *, bands: dict | None = None, unit:
     ax.set_title("measured (points, 68 % band), fitted model (line over the shaded tau range fitted; dashed: "
                  "misfit), fitted terms alone (dotted)", fontsize=8)
     return fig
+
+
+def _misfit_legend(window) -> str:
+    """The legend's word on a fit the model does not describe, as its table rows say (withheld or widened)."""
+    if not window.misfit:
+        return ""
+    if window.outside_band:
+        return " - MISFIT, not a result"
+    return f" - MISFIT, intervals ×{max(window.birge, 1.0):.3g} (Birge)"
 
 
 _DEV_LABELS = {"avar": "Allan deviation", "hvar": "Hadamard deviation", "ohvar": "overlapping Hadamard deviation",

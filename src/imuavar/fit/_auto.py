@@ -27,7 +27,7 @@ from ..model import TERMS
 from ..signatures import FilterSignature, SpectralFeatures, filter_signature, spectral_features
 from . import _window as _tau_window
 from ._curve import _edf, alpha_from_model
-from ._results import FitWindow, NoiseFit, Term
+from ._results import FitWindow, NoiseFit, Term, interval_note
 from ._wls import _RESOLVED_Z, _whitener
 
 FEATURE_SHARE = 0.01   # features whose AVAR reaches 1 % of the curve at some tau are taken out
@@ -162,17 +162,12 @@ def _fit_window(window: _tau_window.WindowChoice, tau: np.ndarray, feats: Spectr
         modelled.append("a low-pass filter's negative 1/tau**2 term")
     if window.gauss_markov:
         modelled.append("a first-order Gauss-Markov term")
-    start = f"N's widened by {start_factor:.3g} for the start's bias" if start_factor > 1.0 else ""
-    if report.misfit and report.outside_band:
-        intervals = "withheld"
-    elif report.misfit:
-        intervals = f"widened by the Birge ratio {max(report.birge, 1.0):.3g}" + (f"; {start}" if start else "")
-    else:
-        intervals = start or "as fitted"
+    intervals = interval_note(report.misfit, report.outside_band, report.birge, start_factor)
     return FitWindow(tau_min=window.tau_min, tau_max=window.tau_max, chosen="auto" if automatic else "tau_range",
                      left_out=tuple(left_out), modelled=tuple(modelled), misfit=report.misfit,
                      outside_band=report.outside_band, p_value=report.p_value, birge=report.birge,
-                     outside_tau=report.outside, intervals=intervals, findings=tuple(findings))
+                     outside_tau=report.outside, intervals=intervals, start_factor=start_factor,
+                     findings=tuple(findings))
 
 
 def fit_real(result, y: np.ndarray | None, unit: str | None, *, tau_range: tuple[float, float] | None = None,

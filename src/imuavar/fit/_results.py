@@ -54,6 +54,26 @@ class Term:
 _NAN_RANGE = (math.nan, math.nan)
 
 
+def interval_note(misfit: bool, outside_band: bool, birge: float, start_factor: float = 1.0) -> str:
+    """What a fit's verdict did to its 68 % intervals (`FitWindow.intervals`): ``"withheld"`` (the model leaves
+    the data's band), ``"widened by the Birge ratio ..."`` (the chi-squared test fails), ``"as fitted"``; and
+    ``"N's widened by ... for the start's bias"`` where ``start_factor`` > 1.
+
+    Examples
+    --------
+    >>> interval_note(True, False, 1.48, 2.69)
+    "widened by the Birge ratio 1.48; N's widened by 2.69 for the start's bias"
+    >>> interval_note(False, False, 0.9)
+    'as fitted'
+    """
+    start = f"N's widened by {start_factor:.3g} for the start's bias" if start_factor > 1.0 else ""
+    if misfit and outside_band:
+        return "withheld"
+    if misfit:
+        return f"widened by the Birge ratio {max(birge, 1.0):.3g}" + (f"; {start}" if start else "")
+    return start or "as fitted"
+
+
 @dataclass(frozen=True)
 class FitWindow:
     """Where a fit was made and whether the model describes the curve there (`imuavar.fit.fit_noise`).
@@ -82,7 +102,10 @@ class FitWindow:
     intervals : str
         What the misfit and the window's start did to the 68 % intervals: ``"as fitted"``, ``"widened by the
         Birge ratio ..."``, ``"withheld"``, and ``"N's widened by ... for the start's bias"`` (alone or after
-        the Birge ratio) where the stability test's last pair estimates a bias of N at the window's start.
+        the Birge ratio) where the stability test's last pair estimates a bias of N at the window's start
+        (`interval_note`; `intervals_of` gives one term's part).
+    start_factor : float
+        The factor N's interval was widened by for the start's bias (1: not widened).
     findings : tuple of (str, str)
         (level, message) pairs for the user, level ``"warning"`` for a misfit, else ``"note"``.
     feature_avar : tuple of float
@@ -107,6 +130,7 @@ class FitWindow:
     birge: float = math.nan
     outside_tau: tuple[float, ...] = ()
     intervals: str = "as fitted"
+    start_factor: float = 1.0
     findings: tuple[tuple[str, str], ...] = ()
     feature_avar: tuple[float, ...] = ()
     filter_c: float = 0.0
@@ -123,12 +147,19 @@ class FitWindow:
                                                 np.asarray(self.feature_power)).reshape(tau.shape)
         return out
 
+    def intervals_of(self, term: str) -> str:
+        """What the misfit and the window's start did to ``term``'s 68 % interval (`interval_note`): the start's
+        bias widens N's only."""
+        return interval_note(self.misfit, self.outside_band, self.birge,
+                             self.start_factor if term == "N" else 1.0)
+
     def as_dict(self) -> dict:
         """The window as plain JSON types (summary.json's ``window``)."""
         return {"tau_min_s": self.tau_min, "tau_max_s": self.tau_max, "chosen": self.chosen,
                 "left_out": list(self.left_out), "modelled": list(self.modelled), "misfit": self.misfit,
                 "outside_band": self.outside_band, "p_value": self.p_value, "birge_ratio": self.birge,
-                "outside_band_tau_s": list(self.outside_tau), "intervals": self.intervals}
+                "outside_band_tau_s": list(self.outside_tau), "intervals": self.intervals,
+                "n_start_factor": self.start_factor}
 
 
 @dataclass(frozen=True, eq=False)
