@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 
@@ -196,43 +198,71 @@ def test_kernel_quadrature_on_a_long_record_equals_the_lattice_sum(terms, rtol):
 
 @pytest.mark.parametrize("workers", [1, 2])
 def test_the_prefetched_kernel_is_the_one_the_fit_uses(monkeypatch, workers):
-    """characterize builds the kernel of its grid first: on axis threads as their first task, on one thread
-    beside the axes' work (`prefetch_kernel`); the fits must find that kernel, not build another (a grid or
-    term count computed differently would only waste that work)."""
-    import threading
-
+    """characterize builds the kernel of its grid before the fits need it: on axis threads as one of their
+    tasks (its lag nodes from a forked process, where one can be forked), on one thread beside the axes' work
+    (`prefetch_kernel`); the fits must find that kernel, not build another (a grid or term count computed
+    differently would only waste that work)."""
     from imuavar import characterization, characterize
+    from imuavar._threads import can_fork
     from imuavar.accuracy import _covariance
     from imuavar.simulate import mpu9250
 
-    built_on = []
+    built, nodes_here = [], []
     build = _covariance._CovarianceKernel.build.__func__
+    pair_nodes = _covariance._pair_nodes
 
     def recording_build(cls, *args, **kwargs):
-        built_on.append(threading.current_thread().name)
+        built.append(kwargs.get("nodes") is not None)
         return build(cls, *args, **kwargs)
 
+    def recording_nodes(*args, **kwargs):
+        nodes_here.append(os.getpid())  # (a forked child's list is its own: only this process' calls show)
+        return pair_nodes(*args, **kwargs)
+
     monkeypatch.setattr(_covariance._CovarianceKernel, "build", classmethod(recording_build))
+    monkeypatch.setattr(_covariance, "_pair_nodes", recording_nodes)
     monkeypatch.setattr(characterization, "axis_workers", lambda n_rows, n_axes: workers)
     sim = mpu9250(2**13, 100.0, seed=3)
-    _covariance._cached_kernel.cache_clear()
+    _covariance._KERNELS.clear()
     characterize(sim.data[:, [3, 4]], sim.fs, columns=("gx", "gy"))
-    info = _covariance._cached_kernel.cache_info()
-    # built once, by the first task of the axis threads or on the prefetch thread
-    assert built_on == ["imuavar-axis_0" if workers > 1 else "imuavar-covariance-kernel"]
-    assert info.misses == 1 and info.hits >= 2  # and found by both axes' fits
+    forked = workers > 1 and can_fork()
+    # built once, from nodes computed in a forked process or here
+    assert built == [forked] and nodes_here == ([] if forked else [os.getpid()])
+    assert _covariance._KERNELS.misses == 1 and _covariance._KERNELS.hits >= 2  # and found by both axes' fits
+
+
+def test_a_kernel_whose_forked_nodes_fail_is_built_here_and_is_the_same():
+    """A forked process that dies leaves the build to this process, with the same kernel to the bit."""
+    from imuavar._threads import can_fork
+    from imuavar.accuracy import _covariance
+
+    if not can_fork():
+        pytest.skip("no fork on this platform")
+    m, n, fs = np.array([1, 2, 4, 8, 16, 32]), 2000, 100.0
+    _covariance._KERNELS.clear()
+    reference = _covariance.avar_covariance(m, n, fs, N=1e-3, B=1e-4, K=1e-5)
+    _covariance._KERNELS.clear()
+    real = _covariance._pair_nodes
+    try:
+        _covariance._pair_nodes = lambda *a, **k: os._exit(7)  # the child inherits this and dies
+        tasks = _covariance.kernel_tasks(m, n, fs, fork=True)
+    finally:
+        _covariance._pair_nodes = real
+    assert len(tasks) == 1 and _covariance.kernel_tasks(m, n, fs, fork=True) == []  # being built: no second
+    tasks[0]()
+    assert _covariance._KERNELS.misses == 1
+    np.testing.assert_array_equal(_covariance.avar_covariance(m, n, fs, N=1e-3, B=1e-4, K=1e-5), reference)
 
 
 @pytest.mark.parametrize("overlapping", [True, False])
 def test_prefetched_kernel_is_the_one_the_covariance_then_uses(overlapping):
     # prefetch_kernel builds, on a thread, the kernel that avar_covariance of the same grid finds in the cache
-    from imuavar.accuracy._covariance import _cached_kernel, prefetch_kernel
+    from imuavar.accuracy._covariance import _KERNELS, prefetch_kernel
 
     m, n, fs = np.array([1, 2, 4, 8, 16]), 1000, 100.0
-    _cached_kernel.cache_clear()
+    _KERNELS.clear()
     prefetch_kernel(m, n, fs, overlapping=overlapping).join()
-    built = _cached_kernel.cache_info()
+    built = (_KERNELS.misses, _KERNELS.hits)
     cov = avar_covariance(m, n, fs, overlapping=overlapping, N=1e-3, B=1e-4)  # with B: the long-range kernel
-    after = _cached_kernel.cache_info()
-    assert (built.misses, after.misses, after.hits - built.hits) == (1, 1, 1)
+    assert (built[0], _KERNELS.misses, _KERNELS.hits - built[1]) == (1, 1, 1)
     np.testing.assert_allclose(np.diag(cov) > 0, True)

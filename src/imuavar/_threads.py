@@ -123,75 +123,85 @@ def thread_map(func: Callable[[Any], Any], items, workers: int) -> list:
         return list(pool.map(func, items))
 
 
-def forked_map(func: Callable[[Any], Any], items, workers: int) -> list:
-    """``[func(x) for x in items]``, the items shared between this process and ``workers - 1`` forked copies of it.
+class Forked:
+    """A call running in a forked copy of this process (`fork_call`): `result` waits for what it returned (or
+    raises what it raised), `cancel` stops it."""
 
-    For work that holds the GIL, which threads cannot run side by side (drawing and saving matplotlib
-    figures). A child inherits everything (``func`` and the items need not be picklable); it sends back its
-    results, which must be, or the exception it raised, which is raised here. Items go to the processes in
-    turn (item ``k`` to process ``k % workers``). Where ``os.fork`` is not safe (other than Linux) or
-    ``workers`` is 1, the items run here in order.
+    def __init__(self, pid: int, read_end: int):
+        self.pid, self._read_end = pid, read_end
+
+    def result(self):
+        import pickle
+
+        try:
+            with os.fdopen(self._read_end, "rb") as pipe:
+                message = pipe.read()
+        finally:
+            self._read_end = None
+            _, status = os.waitpid(self.pid, 0)
+            self.pid = None
+        if not message:
+            raise RuntimeError("a forked worker process ended without a result (exit code "
+                               f"{os.waitstatus_to_exitcode(status)})")
+        ok, payload = pickle.loads(message)
+        if not ok:
+            raise payload
+        return payload
+
+    def cancel(self) -> None:
+        if self.pid is None:
+            return
+        if self._read_end is not None:
+            with suppress(OSError):
+                os.close(self._read_end)
+        with suppress(OSError):
+            os.kill(self.pid, 9)
+        with suppress(OSError):
+            os.waitpid(self.pid, 0)
+        self.pid = None
+
+
+def can_fork() -> bool:
+    """Whether work can go to forked copies of this process (`fork_call`): on Linux only, where ``fork`` is the
+    platform's way (macOS' system libraries and Windows have none that is safe)."""
+    return hasattr(os, "fork") and sys.platform.startswith("linux")
+
+
+def fork_call(func: Callable[[], Any]) -> Forked:
+    """Start ``func()`` in a forked copy of this process and return at once (`Forked`; `can_fork` must hold).
+
+    For work that holds the GIL (Python loops, drawing), which threads cannot run side by side. The child
+    inherits everything (``func`` need not be picklable); what it returns must be. It leaves without running
+    atexit handlers or flushing inherited buffers.
 
     Examples
     --------
-    >>> forked_map(abs, [-1, 2, -3], workers=2)
-    [1, 2, 3]
+    >>> fork_call(lambda: sum(range(10))).result()
+    45
     """
-    import pickle
-
-    items = list(items)
-    workers = min(workers, len(items))
-    if workers <= 1 or not sys.platform.startswith("linux"):
-        return [func(x) for x in items]
-    children = []
-    try:
-        for w in range(1, workers):
-            read_end, write_end = os.pipe()
-            with warnings.catch_warnings():
-                # Python 3.12+ warns of forking a process with threads (BLAS workers, tqdm's monitor): a child
-                # could inherit a lock one of them held. The callers' children draw figures and write files,
-                # which take none of those locks
-                warnings.filterwarnings("ignore", "This process .* is multi-threaded", DeprecationWarning)
-                pid = os.fork()
-            if pid == 0:  # the child: its share, then straight out (no atexit handlers, no inherited buffers)
-                try:
-                    os.close(read_end)
-                    _child_run(func, items[w::workers], write_end)
-                finally:
-                    os._exit(0)
-            os.close(write_end)
-            children.append((w, pid, read_end))
-        results: list = [None] * len(items)
-        results[0::workers] = [func(x) for x in items[0::workers]]
-        while children:
-            w, pid, read_end = children.pop(0)
-            with os.fdopen(read_end, "rb") as pipe:
-                message = pipe.read()
-            _, status = os.waitpid(pid, 0)
-            if not message:
-                raise RuntimeError("a forked worker process ended without a result (exit code "
-                                   f"{os.waitstatus_to_exitcode(status)})")
-            ok, payload = pickle.loads(message)
-            if not ok:
-                raise payload
-            results[w::workers] = payload
-        return results
-    finally:
-        for _, pid, read_end in children:  # the parent failed first: stop and reap the others
-            with suppress(OSError):
-                os.close(read_end)
-            with suppress(OSError):
-                os.kill(pid, 9)
-            with suppress(OSError):
-                os.waitpid(pid, 0)
+    read_end, write_end = os.pipe()
+    with warnings.catch_warnings():
+        # Python 3.12+ warns of forking a process with threads (BLAS workers, an import, tqdm's monitor): a child
+        # could inherit a lock one of them held. The children here run numpy code or draw figures and write
+        # files, which take none of those locks
+        warnings.filterwarnings("ignore", "This process .* is multi-threaded", DeprecationWarning)
+        pid = os.fork()
+    if pid == 0:
+        try:
+            os.close(read_end)
+            _child_run(func, write_end)
+        finally:
+            os._exit(0)
+    os.close(write_end)
+    return Forked(pid, read_end)
 
 
-def _child_run(func: Callable[[Any], Any], items: list, write_end: int) -> None:
-    """A forked child's share of `forked_map`: its results, or the exception it raised, pickled to the pipe."""
+def _child_run(func: Callable[[], Any], write_end: int) -> None:
+    """A forked child's work (`fork_call`): its result, or the exception it raised, pickled to the pipe."""
     import pickle
 
     try:
-        message = pickle.dumps((True, [func(x) for x in items]))
+        message = pickle.dumps((True, func()))
     except BaseException as exc:  # noqa: BLE001  (every failure goes back to the parent)
         try:
             message = pickle.dumps((False, exc))
@@ -199,6 +209,41 @@ def _child_run(func: Callable[[Any], Any], items: list, write_end: int) -> None:
             message = pickle.dumps((False, RuntimeError(f"{type(exc).__name__}: {exc}")))
     with os.fdopen(write_end, "wb") as pipe:
         pipe.write(message)
+
+
+def forked_map(func: Callable[[Any], Any], items, workers: int) -> list:
+    """``[func(x) for x in items]``, the items shared between this process and ``workers - 1`` forked copies of it.
+
+    For work that holds the GIL, which threads cannot run side by side (drawing and saving matplotlib
+    figures). Items go to the processes in turn (item ``k`` to process ``k % workers``), each child's share
+    through `fork_call`. Where `can_fork` does not hold or ``workers`` is 1, the items run here in order.
+
+    Examples
+    --------
+    >>> forked_map(abs, [-1, 2, -3], workers=2)
+    [1, 2, 3]
+    """
+    items = list(items)
+    workers = min(workers, len(items))
+    if workers <= 1 or not can_fork():
+        return [func(x) for x in items]
+    children: list[tuple[int, Forked]] = []
+    try:
+        for w in range(1, workers):
+            children.append((w, fork_call(functools.partial(_share, func, items[w::workers]))))
+        results: list = [None] * len(items)
+        results[0::workers] = _share(func, items[0::workers])
+        while children:
+            w, child = children.pop(0)
+            results[w::workers] = child.result()
+        return results
+    finally:
+        for _, child in children:  # this process failed first: stop and reap the others
+            child.cancel()
+
+
+def _share(func: Callable[[Any], Any], items: list) -> list:
+    return [func(x) for x in items]
 
 
 #: Extra working memory (bytes) allowed for analysing axes side by side: a column's analysis holds about 16

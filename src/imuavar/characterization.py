@@ -24,9 +24,9 @@ import numpy as np
 
 from . import units as _units
 from ._columns import as_columns, rate, units_of
-from ._threads import axis_workers, cores, forked_map, thread_map, with_single_blas_thread
+from ._threads import axis_workers, can_fork, cores, forked_map, thread_map, with_single_blas_thread
 from .accuracy import ConfidenceIntervals, confidence_intervals
-from .accuracy._covariance import kernel_builder, prefetch_kernel
+from .accuracy._covariance import kernel_tasks, prefetch_kernel
 from .avar import AllanResult, allan_variance, cluster_sizes, segmented_avar
 from .checks import check_column, check_gravity
 from .deviations import DeviationResult, hadamard_variance, modified_allan_variance
@@ -394,10 +394,11 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
     kernel_task = []
     if method == "wls" and len(segments) <= 1 and grid in ("log", "octave", "decade") and n_rows >= 5:
         # the fits' covariance kernel depends only on the grid, so it is built beside the first axes' checks and
-        # AVAR: as the axis threads' first task (a core to itself), or on its own thread beside a single one
+        # AVAR: as the axis threads' first task, its GIL-bound lag nodes in a forked process from now on (so
+        # that they do not stall the axis threads), or on its own thread beside a single one
         sizes = cluster_sizes(n_rows, grid, per_decade=per_decade)
         if workers > 1:
-            kernel_task = [kernel_builder(sizes, n_rows, fs)]
+            kernel_task = kernel_tasks(sizes, n_rows, fs, fork=can_fork())
         else:
             prefetch_kernel(sizes, n_rows, fs)
     if lazy:  # the spike search's running median and the spectral-line search need a column in memory
@@ -442,8 +443,13 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
         finally:
             bar.update(1)
 
-    tasks = kernel_task + [functools.partial(analyse, j) for j in range(len(cols))]
-    outcomes = thread_map(lambda task: task(), tasks, workers)[len(kernel_task):]
+    # with its lag nodes on the way from a forked process, the kernel's task comes after the first axes: the
+    # first fit to need it finishes it (and the task then finds it built); else it is the threads' first task
+    tasks = [functools.partial(analyse, j) for j in range(len(cols))]
+    at = workers if (kernel_task and can_fork()) else 0
+    tasks[at:at] = kernel_task
+    outcomes = [out for k, out in enumerate(thread_map(lambda task: task(), tasks, workers))
+                if not (kernel_task and k == at)]
     for col, ((finding, spike), _) in zip(cols, outcomes, strict=True):
         if spike is not None:
             spikes[col] = spike

@@ -144,6 +144,24 @@ def _unit_covariances(h: np.ndarray, mi, mj, fs: float) -> np.ndarray:
     return out
 
 
+def _pair_nodes(m: np.ndarray, n_terms: np.ndarray, overlapping: bool, long_range: bool
+                ) -> tuple[list[tuple[int, int]], np.ndarray, np.ndarray, np.ndarray]:
+    """The pairs ``(i, j)``, ``i <= j``, of grid ``m`` and their lag nodes (`_lag_nodes`) laid end to end: the
+    count of each pair's, their lags and weights. A Python loop over the pairs: the part of the kernel's
+    build that holds the GIL (so `_KernelCache.tasks` can run it in a forked process)."""
+    pairs, hs, ws, counts = [], [], [], []
+    for i in range(m.size):
+        for j in range(i, m.size):
+            mi, mj = int(m[i]), int(m[j])
+            si, sj = (1, 1) if overlapping else (mi, mj)
+            h, w = _lag_nodes(mi, mj, int(n_terms[i]), int(n_terms[j]), si, sj, long_range)
+            pairs.append((i, j))
+            hs.append(h)
+            ws.append(w)
+            counts.append(h.size)
+    return pairs, np.array(counts, dtype=np.int64), np.concatenate(hs), np.concatenate(ws)
+
+
 @dataclass(frozen=True, eq=False)
 class _CovarianceKernel:
     """Lag sums for the AVAR-estimate covariance on one cluster-size grid (see `avar_covariance`).
@@ -173,20 +191,11 @@ class _CovarianceKernel:
 
     @classmethod
     def build(cls, m: np.ndarray, n_terms: np.ndarray, n_samples: int, fs: float, overlapping: bool,
-              long_range: bool = True) -> _CovarianceKernel:
-        pair_i, pair_j, hs, ws, counts = [], [], [], [], []
-        for i in range(m.size):
-            for j in range(i, m.size):
-                mi, mj = int(m[i]), int(m[j])
-                si, sj = (1, 1) if overlapping else (mi, mj)
-                h, w = _lag_nodes(mi, mj, int(n_terms[i]), int(n_terms[j]), si, sj, long_range)
-                pair_i.append(i)
-                pair_j.append(j)
-                hs.append(h)
-                ws.append(w)
-                counts.append(h.size)
-        pair_i, pair_j, counts = np.array(pair_i), np.array(pair_j), np.array(counts, dtype=np.int64)
-        h_all, w_all = np.concatenate(hs), np.concatenate(ws)
+              long_range: bool = True, nodes=None) -> _CovarianceKernel:
+        """The kernel of grid ``m`` from its pairs' lag nodes (`_pair_nodes`, computed here unless given)."""
+        pairs, counts, h_all, w_all = _pair_nodes(m, n_terms, overlapping, long_range) if nodes is None else nodes
+        pair_i = np.array([i for i, _ in pairs], dtype=np.int64)
+        pair_j = np.array([j for _, j in pairs], dtype=np.int64)
         mi_all = np.repeat(m[pair_i].astype(float), counts)
         mj_all = np.repeat(m[pair_j].astype(float), counts)
         unit = _unit_covariances(h_all, mi_all, mj_all, fs)
@@ -260,14 +269,112 @@ class WindowKernel:
         return self.full.covariance(c, ramp=ramp, gm=gm)[self.sl, self.sl]
 
 
-@functools.lru_cache(maxsize=8)
-def _cached_kernel(m: tuple[int, ...], n_terms: tuple[int, ...], n_samples: int, fs: float, overlapping: bool,
-                   long_range: bool) -> _CovarianceKernel:
-    return _CovarianceKernel.build(np.array(m, dtype=np.int64), np.array(n_terms, dtype=np.int64), n_samples,
-                                   fs, overlapping, long_range)
+class _Build:
+    """One kernel being built (`_KernelCache`): by its task or by the first fit to need it, whichever comes first
+    (`claim`); ``nodes``, when given, brings its lag nodes from a forked process (`imuavar._threads.Forked`)."""
+
+    def __init__(self, cache: _KernelCache, key: tuple, nodes=None):
+        self.cache, self.key, self.nodes = cache, key, nodes
+        self.error: BaseException | None = None
+        self.done = threading.Event()
+        self._lock = threading.Lock()
+        self._claimed = False
+
+    def claim(self) -> bool:
+        """True for the first caller only: that one runs the build."""
+        with self._lock:
+            claimed, self._claimed = self._claimed, True
+        return not claimed
+
+    def run(self) -> None:
+        """Build the kernel and cache it; a failure is kept in `error` (and the kernel left out of the cache)."""
+        m, n_terms, n_samples, fs, overlapping, long_range = self.key
+        kernel = None
+        try:
+            nodes = None
+            if self.nodes is not None:
+                try:
+                    nodes = self.nodes.result()
+                except Exception:  # noqa: BLE001  (the forked process failed: computed here, where a fault is raised)
+                    nodes = None
+            kernel = _CovarianceKernel.build(np.array(m, dtype=np.int64), np.array(n_terms, dtype=np.int64),
+                                             n_samples, fs, overlapping, long_range, nodes=nodes)
+        except BaseException as exc:  # noqa: BLE001  (kept for the caller that waits for the kernel)
+            self.error = exc
+        finally:
+            self.cache._finish(self, kernel)
+            self.done.set()
 
 
-_KERNEL_LOCK = threading.Lock()
+class _KernelCache:
+    """Kernels by grid (the last `size`), each built once: by a task on another thread (`tasks`), or by the
+    first caller of `get`; a caller asking for a kernel being built waits for it."""
+
+    def __init__(self, size: int = 8):
+        self.size = size
+        self.hits = self.misses = 0
+        self._kernels: dict[tuple, _CovarianceKernel] = {}
+        self._building: dict[tuple, _Build] = {}
+        self._lock = threading.Lock()
+
+    def clear(self) -> None:
+        with self._lock:
+            self._kernels.clear()
+            self.hits = self.misses = 0
+
+    def tasks(self, key: tuple, fork: bool = False) -> list[Callable[[], None]]:
+        """A call that builds the kernel of ``key`` unless a fit asking for it has begun to (none if it is built
+        or being built). With ``fork`` its lag nodes, a Python loop that would hold the GIL for most of the
+        build, are computed from now on in a forked copy of this process (`imuavar._threads.fork_call`), and
+        the call, or the first fit to need the kernel, finishes it from them."""
+        with self._lock:
+            if key in self._kernels or key in self._building:
+                return []
+            nodes = None
+            if fork:
+                from .._threads import fork_call
+
+                m, n_terms, _, _, overlapping, long_range = key
+                sizes = np.array(m, dtype=np.int64)
+                nodes = fork_call(functools.partial(_pair_nodes, sizes, np.array(n_terms, dtype=np.int64),
+                                                    overlapping, long_range))
+            build = self._building[key] = _Build(self, key, nodes)
+
+        def run() -> None:
+            if build.claim():
+                build.run()
+
+        return [run]
+
+    def get(self, key: tuple) -> _CovarianceKernel:
+        while True:
+            with self._lock:
+                kernel = self._kernels.get(key)
+                if kernel is not None:
+                    self.hits += 1
+                    self._kernels[key] = self._kernels.pop(key)  # most recently used last
+                    return kernel
+                build = self._building.get(key)
+                if build is None:
+                    build = self._building[key] = _Build(self, key)
+            if build.claim():  # a new build, or one its task has not begun (its lag nodes may be on the way)
+                build.run()
+                if build.error is not None:
+                    raise build.error
+            else:
+                build.done.wait()  # then found in the cache, or (a failed build) built here, which reports it
+
+    def _finish(self, build: _Build, kernel: _CovarianceKernel | None) -> None:
+        with self._lock:
+            self._building.pop(build.key, None)
+            if kernel is not None:
+                self.misses += 1
+                self._kernels[build.key] = kernel
+                while len(self._kernels) > self.size:
+                    self._kernels.pop(next(iter(self._kernels)))
+
+
+_KERNELS = _KernelCache()
 
 
 def _n_terms(n_samples: int, sizes: np.ndarray, overlapping: bool) -> np.ndarray:
@@ -279,26 +386,21 @@ def _n_terms(n_samples: int, sizes: np.ndarray, overlapping: bool) -> np.ndarray
 def _kernel(m: tuple[int, ...], n_terms: tuple[int, ...], n_samples: int, fs: float, overlapping: bool,
             long_range: bool) -> _CovarianceKernel:
     """Cached `_CovarianceKernel` (it depends only on the grid, so every axis and seed can share it); a
-    caller asking while another thread builds it (`prefetch_kernel`) waits for that build."""
-    with _KERNEL_LOCK:
-        return _cached_kernel(m, n_terms, n_samples, fs, overlapping, long_range)
+    caller asking while other threads build it (`kernel_tasks`, `prefetch_kernel`) waits for that build."""
+    return _KERNELS.get((m, n_terms, int(n_samples), float(fs), bool(overlapping), bool(long_range)))
 
 
-def kernel_builder(m: np.ndarray, n_samples: int, fs: float, overlapping: bool = True) -> Callable[[], None]:
+def kernel_tasks(m: np.ndarray, n_samples: int, fs: float, overlapping: bool = True, fork: bool = False
+                 ) -> list[Callable[[], None]]:
     """A call that builds (and caches) the kernel of cluster sizes ``m`` for a record of ``n_samples`` at
-    ``fs`` Hz, for running beside other work (`prefetch_kernel`, or a task among the axes of
-    `imuavar.characterize`). A failure is left for the fit, which asks for the same kernel and reports it."""
+    ``fs`` Hz, for running beside other work: a task among the axes of `imuavar.characterize`, or on a thread
+    of its own (`prefetch_kernel`); none if the kernel is already built or being built. With ``fork`` (where
+    `imuavar._threads.can_fork`) its GIL-bound part starts now in a forked process (`_KernelCache.tasks`). A
+    failure is left for the fit, which asks for the same kernel and reports it."""
     sizes = np.asarray(m, dtype=np.int64)
     n_terms = _n_terms(n_samples, sizes, overlapping)
-    args = (tuple(sizes.tolist()), tuple(n_terms.tolist()), int(n_samples), float(fs), bool(overlapping), True)
-
-    def build() -> None:
-        try:
-            _kernel(*args)
-        except Exception:  # noqa: BLE001  (the fit asks for the same kernel and reports what is wrong)
-            pass
-
-    return build
+    key = (tuple(sizes.tolist()), tuple(n_terms.tolist()), int(n_samples), float(fs), bool(overlapping), True)
+    return _KERNELS.tasks(key, fork)
 
 
 def prefetch_kernel(m: np.ndarray, n_samples: int, fs: float, overlapping: bool = True) -> threading.Thread:
@@ -307,8 +409,9 @@ def prefetch_kernel(m: np.ndarray, n_samples: int, fs: float, overlapping: bool 
     The kernel (1-2 s for a 60-point grid) depends only on the grid, which is known before any axis is read,
     so it can be built while the first axis' AVAR is computed.
     """
-    thread = threading.Thread(target=kernel_builder(m, n_samples, fs, overlapping),
-                              name="imuavar-covariance-kernel", daemon=True)
+    tasks = kernel_tasks(m, n_samples, fs, overlapping)
+    thread = threading.Thread(target=lambda: [task() for task in tasks], name="imuavar-covariance-kernel",
+                              daemon=True)
     thread.start()
     return thread
 
