@@ -5,6 +5,10 @@ for threads than it saves, and far more when the cores are busy (measured: six w
 threads under load, 5.4 s with one). `single_blas_thread` limits every BLAS library loaded in the process
 (numpy's and scipy's OpenBLAS) for the duration of a call, and restores the caller's setting afterwards.
 `thread_map` runs independent pieces of such work (the axes of a log) side by side instead.
+
+Work that holds the GIL (a Python loop, drawing a figure) cannot share the cores through threads: `fork_call`
+and `forked_map` run it in forked copies of the process (on Linux, `can_fork`), which need not pickle their
+inputs, only their results.
 """
 
 from __future__ import annotations
