@@ -198,60 +198,58 @@ def test_kernel_quadrature_on_a_long_record_equals_the_lattice_sum(terms, rtol):
 
 @pytest.mark.parametrize("workers", [1, 2])
 def test_the_prefetched_kernel_is_the_one_the_fit_uses(monkeypatch, workers):
-    """characterize builds the kernel of its grid before the fits need it: on axis threads as one of their
-    tasks (its lag nodes from a forked process, where one can be forked), on one thread beside the axes' work
-    (`prefetch_kernel`); the fits must find that kernel, not build another (a grid or term count computed
-    differently would only waste that work)."""
+    """characterize builds the kernel of its grid before the fits need it: with axis threads in a forked
+    process (where one can be forked) that one of their tasks or the first fit receives, else on one thread
+    beside the axes' work (`prefetch_kernel`); the fits must find that kernel, not build another (a grid or
+    term count computed differently would only waste that work)."""
     from imuavar import characterization, characterize
     from imuavar._threads import can_fork
     from imuavar.accuracy import _covariance
     from imuavar.simulate import mpu9250
 
-    built, nodes_here = [], []
+    built_in = []
     build = _covariance._CovarianceKernel.build.__func__
-    pair_nodes = _covariance._pair_nodes
 
     def recording_build(cls, *args, **kwargs):
-        built.append(kwargs.get("nodes") is not None)
+        built_in.append(os.getpid())  # (a forked child's list is its own: only builds in this process show)
         return build(cls, *args, **kwargs)
 
-    def recording_nodes(*args, **kwargs):
-        nodes_here.append(os.getpid())  # (a forked child's list is its own: only this process' calls show)
-        return pair_nodes(*args, **kwargs)
-
     monkeypatch.setattr(_covariance._CovarianceKernel, "build", classmethod(recording_build))
-    monkeypatch.setattr(_covariance, "_pair_nodes", recording_nodes)
     monkeypatch.setattr(characterization, "axis_workers", lambda n_rows, n_axes: workers)
     sim = mpu9250(2**13, 100.0, seed=3)
     _covariance._KERNELS.clear()
     characterize(sim.data[:, [3, 4]], sim.fs, columns=("gx", "gy"))
-    forked = workers > 1 and can_fork()
-    # built once, from nodes computed in a forked process or here
-    assert built == [forked] and nodes_here == ([] if forked else [os.getpid()])
-    assert _covariance._KERNELS.misses == 1 and _covariance._KERNELS.hits >= 2  # and found by both axes' fits
+    assert built_in == ([] if workers > 1 and can_fork() else [os.getpid()])
+    assert _covariance._KERNELS.misses == 1 and _covariance._KERNELS.hits >= 2  # found by both axes' fits
 
 
-def test_a_kernel_whose_forked_nodes_fail_is_built_here_and_is_the_same():
-    """A forked process that dies leaves the build to this process, with the same kernel to the bit."""
+def test_a_kernel_received_from_a_fork_or_built_here_after_the_fork_failed_is_the_same():
+    """The kernel a forked process builds is the one this process would build, to the bit; a forked process
+    that dies leaves the build to this process."""
     from imuavar._threads import can_fork
     from imuavar.accuracy import _covariance
 
     if not can_fork():
         pytest.skip("no fork on this platform")
     m, n, fs = np.array([1, 2, 4, 8, 16, 32]), 2000, 100.0
+    terms = dict(N=1e-3, B=1e-4, K=1e-5, gm_sigma=1e-4, gm_tau=0.2)
     _covariance._KERNELS.clear()
-    reference = _covariance.avar_covariance(m, n, fs, N=1e-3, B=1e-4, K=1e-5)
+    reference = _covariance.avar_covariance(m, n, fs, **terms)
     _covariance._KERNELS.clear()
-    real = _covariance._pair_nodes
-    try:
-        _covariance._pair_nodes = lambda *a, **k: os._exit(7)  # the child inherits this and dies
-        tasks = _covariance.kernel_tasks(m, n, fs, fork=True)
-    finally:
-        _covariance._pair_nodes = real
+    tasks = _covariance.kernel_tasks(m, n, fs, fork=True)
     assert len(tasks) == 1 and _covariance.kernel_tasks(m, n, fs, fork=True) == []  # being built: no second
     tasks[0]()
+    np.testing.assert_array_equal(_covariance.avar_covariance(m, n, fs, **terms), reference)
+    _covariance._KERNELS.clear()
+    real = _covariance._lag_nodes
+    try:
+        _covariance._lag_nodes = lambda *a, **k: os._exit(7)  # the child inherits this and dies
+        tasks = _covariance.kernel_tasks(m, n, fs, fork=True)
+    finally:
+        _covariance._lag_nodes = real
+    tasks[0]()
     assert _covariance._KERNELS.misses == 1
-    np.testing.assert_array_equal(_covariance.avar_covariance(m, n, fs, N=1e-3, B=1e-4, K=1e-5), reference)
+    np.testing.assert_array_equal(_covariance.avar_covariance(m, n, fs, **terms), reference)
 
 
 @pytest.mark.parametrize("overlapping", [True, False])

@@ -144,24 +144,6 @@ def _unit_covariances(h: np.ndarray, mi, mj, fs: float) -> np.ndarray:
     return out
 
 
-def _pair_nodes(m: np.ndarray, n_terms: np.ndarray, overlapping: bool, long_range: bool
-                ) -> tuple[list[tuple[int, int]], np.ndarray, np.ndarray, np.ndarray]:
-    """The pairs ``(i, j)``, ``i <= j``, of grid ``m`` and their lag nodes (`_lag_nodes`) laid end to end: the
-    count of each pair's, their lags and weights. A Python loop over the pairs: the part of the kernel's
-    build that holds the GIL (so `_KernelCache.tasks` can run it in a forked process)."""
-    pairs, hs, ws, counts = [], [], [], []
-    for i in range(m.size):
-        for j in range(i, m.size):
-            mi, mj = int(m[i]), int(m[j])
-            si, sj = (1, 1) if overlapping else (mi, mj)
-            h, w = _lag_nodes(mi, mj, int(n_terms[i]), int(n_terms[j]), si, sj, long_range)
-            pairs.append((i, j))
-            hs.append(h)
-            ws.append(w)
-            counts.append(h.size)
-    return pairs, np.array(counts, dtype=np.int64), np.concatenate(hs), np.concatenate(ws)
-
-
 @dataclass(frozen=True, eq=False)
 class _CovarianceKernel:
     """Lag sums for the AVAR-estimate covariance on one cluster-size grid (see `avar_covariance`).
@@ -191,11 +173,20 @@ class _CovarianceKernel:
 
     @classmethod
     def build(cls, m: np.ndarray, n_terms: np.ndarray, n_samples: int, fs: float, overlapping: bool,
-              long_range: bool = True, nodes=None) -> _CovarianceKernel:
-        """The kernel of grid ``m`` from its pairs' lag nodes (`_pair_nodes`, computed here unless given)."""
-        pairs, counts, h_all, w_all = _pair_nodes(m, n_terms, overlapping, long_range) if nodes is None else nodes
-        pair_i = np.array([i for i, _ in pairs], dtype=np.int64)
-        pair_j = np.array([j for _, j in pairs], dtype=np.int64)
+              long_range: bool = True) -> _CovarianceKernel:
+        pair_i, pair_j, hs, ws, counts = [], [], [], [], []
+        for i in range(m.size):
+            for j in range(i, m.size):
+                mi, mj = int(m[i]), int(m[j])
+                si, sj = (1, 1) if overlapping else (mi, mj)
+                h, w = _lag_nodes(mi, mj, int(n_terms[i]), int(n_terms[j]), si, sj, long_range)
+                pair_i.append(i)
+                pair_j.append(j)
+                hs.append(h)
+                ws.append(w)
+                counts.append(h.size)
+        pair_i, pair_j, counts = np.array(pair_i), np.array(pair_j), np.array(counts, dtype=np.int64)
+        h_all, w_all = np.concatenate(hs), np.concatenate(ws)
         mi_all = np.repeat(m[pair_i].astype(float), counts)
         mj_all = np.repeat(m[pair_j].astype(float), counts)
         unit = _unit_covariances(h_all, mi_all, mj_all, fs)
@@ -271,10 +262,11 @@ class WindowKernel:
 
 class _Build:
     """One kernel being built (`_KernelCache`): by its task or by the first fit to need it, whichever comes first
-    (`claim`); ``nodes``, when given, brings its lag nodes from a forked process (`imuavar._threads.Forked`)."""
+    (`claim`); ``forked``, when given, is its build in a forked process (`imuavar._threads.Forked`), which they
+    then only receive."""
 
-    def __init__(self, cache: _KernelCache, key: tuple, nodes=None):
-        self.cache, self.key, self.nodes = cache, key, nodes
+    def __init__(self, cache: _KernelCache, key: tuple, forked=None):
+        self.cache, self.key, self.forked = cache, key, forked
         self.error: BaseException | None = None
         self.done = threading.Event()
         self._lock = threading.Lock()
@@ -291,14 +283,14 @@ class _Build:
         m, n_terms, n_samples, fs, overlapping, long_range = self.key
         kernel = None
         try:
-            nodes = None
-            if self.nodes is not None:
+            if self.forked is not None:
                 try:
-                    nodes = self.nodes.result()
-                except Exception:  # noqa: BLE001  (the forked process failed: computed here, where a fault is raised)
-                    nodes = None
-            kernel = _CovarianceKernel.build(np.array(m, dtype=np.int64), np.array(n_terms, dtype=np.int64),
-                                             n_samples, fs, overlapping, long_range, nodes=nodes)
+                    kernel = self.forked.result()
+                except Exception:  # noqa: BLE001  (the forked process failed: built here, where a fault is raised)
+                    kernel = None
+            if kernel is None:
+                kernel = _CovarianceKernel.build(np.array(m, dtype=np.int64), np.array(n_terms, dtype=np.int64),
+                                                 n_samples, fs, overlapping, long_range)
         except BaseException as exc:  # noqa: BLE001  (kept for the caller that waits for the kernel)
             self.error = exc
         finally:
@@ -324,21 +316,21 @@ class _KernelCache:
 
     def tasks(self, key: tuple, fork: bool = False) -> list[Callable[[], None]]:
         """A call that builds the kernel of ``key`` unless a fit asking for it has begun to (none if it is built
-        or being built). With ``fork`` its lag nodes, a Python loop that would hold the GIL for most of the
-        build, are computed from now on in a forked copy of this process (`imuavar._threads.fork_call`), and
-        the call, or the first fit to need the kernel, finishes it from them."""
+        or being built). With ``fork`` the build, whose lag nodes are a Python loop that would hold the GIL
+        for most of it, starts now in a forked copy of this process (`imuavar._threads.fork_call`), and the
+        call, or the first fit to need the kernel, receives it."""
         with self._lock:
             if key in self._kernels or key in self._building:
                 return []
-            nodes = None
+            forked = None
             if fork:
                 from .._threads import fork_call
 
-                m, n_terms, _, _, overlapping, long_range = key
-                sizes = np.array(m, dtype=np.int64)
-                nodes = fork_call(functools.partial(_pair_nodes, sizes, np.array(n_terms, dtype=np.int64),
-                                                    overlapping, long_range))
-            build = self._building[key] = _Build(self, key, nodes)
+                m, n_terms, n_samples, fs, overlapping, long_range = key
+                forked = fork_call(functools.partial(_CovarianceKernel.build, np.array(m, dtype=np.int64),
+                                                     np.array(n_terms, dtype=np.int64), n_samples, fs,
+                                                     overlapping, long_range))
+            build = self._building[key] = _Build(self, key, forked)
 
         def run() -> None:
             if build.claim():
@@ -357,7 +349,7 @@ class _KernelCache:
                 build = self._building.get(key)
                 if build is None:
                     build = self._building[key] = _Build(self, key)
-            if build.claim():  # a new build, or one its task has not begun (its lag nodes may be on the way)
+            if build.claim():  # a new build, or one its task has not begun (it may be on the way from a fork)
                 build.run()
                 if build.error is not None:
                     raise build.error
