@@ -250,6 +250,18 @@ def test_a_kernel_received_from_a_fork_or_built_here_after_the_fork_failed_is_th
     tasks[0]()
     assert _covariance._KERNELS.misses == 1
     np.testing.assert_array_equal(_covariance.avar_covariance(m, n, fs, **terms), reference)
+    # no process to be had (the fork itself fails): built here
+    from imuavar import _threads
+
+    _covariance._KERNELS.clear()
+    real_fork = _threads.os.fork
+    try:
+        _threads.os.fork = lambda: (_ for _ in ()).throw(OSError(12, "Cannot allocate memory"))
+        tasks = _covariance.kernel_tasks(m, n, fs, fork=True)
+    finally:
+        _threads.os.fork = real_fork
+    tasks[0]()
+    np.testing.assert_array_equal(_covariance.avar_covariance(m, n, fs, **terms), reference)
 
 
 @pytest.mark.parametrize("overlapping", [True, False])

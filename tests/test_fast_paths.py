@@ -281,3 +281,14 @@ def test_forked_map_stops_and_reaps_its_children_when_this_process_fails(tmp_pat
         forked_map(task, [0, 1], 2)
     with pytest.raises(ProcessLookupError):  # killed and reaped: no such process, not even a zombie
         os.kill(int((tmp_path / "child").read_text()), 0)
+
+
+@linux_only
+def test_forked_map_runs_a_share_here_when_no_process_can_be_forked(monkeypatch):
+    from imuavar import _threads
+
+    def no_fork():
+        raise OSError(12, "Cannot allocate memory")
+
+    monkeypatch.setattr(_threads.os, "fork", no_fork)
+    assert _threads.forked_map(lambda x: (x, os.getpid()), [1, 2, 3], 2) == [(x, os.getpid()) for x in (1, 2, 3)]

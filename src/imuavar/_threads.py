@@ -220,7 +220,8 @@ def forked_map(func: Callable[[Any], Any], items, workers: int) -> list:
 
     For work that holds the GIL, which threads cannot run side by side (drawing and saving matplotlib
     figures). Items go to the processes in turn (item ``k`` to process ``k % workers``), each child's share
-    through `fork_call`. Where `can_fork` does not hold or ``workers`` is 1, the items run here in order.
+    through `fork_call`. Where `can_fork` does not hold or ``workers`` is 1, the items run here in order; a
+    share whose fork fails (no memory or process to be had) runs here too.
 
     Examples
     --------
@@ -232,11 +233,16 @@ def forked_map(func: Callable[[Any], Any], items, workers: int) -> list:
     if workers <= 1 or not can_fork():
         return [func(x) for x in items]
     children: list[tuple[int, Forked]] = []
+    results: list = [None] * len(items)
+    here = [0]
     try:
         for w in range(1, workers):
-            children.append((w, fork_call(functools.partial(_share, func, items[w::workers]))))
-        results: list = [None] * len(items)
-        results[0::workers] = _share(func, items[0::workers])
+            try:
+                children.append((w, fork_call(functools.partial(_share, func, items[w::workers]))))
+            except OSError:  # no process to be had (memory, a process limit): that share runs here
+                here.append(w)
+        for w in here:
+            results[w::workers] = _share(func, items[w::workers])
         while children:
             w, child = children.pop(0)
             results[w::workers] = child.result()

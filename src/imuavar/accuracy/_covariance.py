@@ -327,9 +327,12 @@ class _KernelCache:
                 from .._threads import fork_call
 
                 m, n_terms, n_samples, fs, overlapping, long_range = key
-                forked = fork_call(functools.partial(_CovarianceKernel.build, np.array(m, dtype=np.int64),
-                                                     np.array(n_terms, dtype=np.int64), n_samples, fs,
-                                                     overlapping, long_range))
+                try:
+                    forked = fork_call(functools.partial(_CovarianceKernel.build, np.array(m, dtype=np.int64),
+                                                         np.array(n_terms, dtype=np.int64), n_samples, fs,
+                                                         overlapping, long_range))
+                except OSError:  # no process to be had (memory, a process limit): built here
+                    forked = None
             build = self._building[key] = _Build(self, key, forked)
 
         def run() -> None:
