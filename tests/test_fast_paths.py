@@ -292,3 +292,99 @@ def test_forked_map_runs_a_share_here_when_no_process_can_be_forked(monkeypatch)
 
     monkeypatch.setattr(_threads.os, "fork", no_fork)
     assert _threads.forked_map(lambda x: (x, os.getpid()), [1, 2, 3], 2) == [(x, os.getpid()) for x in (1, 2, 3)]
+
+
+@linux_only
+def test_nothing_is_forked_from_another_thread_or_beside_a_callers_thread():
+    """A child inherits the locks other threads hold (matplotlib's drawing lock): from a thread of the caller's
+    own, or beside one, the work stays in this process."""
+    import threading
+
+    from imuavar._threads import can_fork, forked_map
+
+    assert can_fork()
+    seen = []
+    worker = threading.Thread(target=lambda: seen.append((can_fork(), forked_map(lambda x: os.getpid(), [0, 1], 2))))
+    worker.start()
+    worker.join()
+    assert seen == [(False, [os.getpid()] * 2)]
+    release = threading.Event()
+    other = threading.Thread(target=release.wait, name="a-callers-thread")
+    other.start()
+    try:
+        assert not can_fork() and forked_map(lambda x: os.getpid(), [0, 1], 2) == [os.getpid()] * 2
+    finally:
+        release.set()
+        other.join()
+
+
+@linux_only
+def test_a_failed_fork_closes_its_pipe_and_a_reaped_child_still_gives_its_result(monkeypatch):
+    import signal
+
+    from imuavar import _threads
+
+    def open_fds():
+        return len(os.listdir("/proc/self/fd"))
+
+    before = open_fds()
+    with monkeypatch.context() as patch:
+        patch.setattr(_threads.os, "fork", lambda: (_ for _ in ()).throw(OSError(11, "Resource unavailable")))
+        for _ in range(3):
+            with pytest.raises(OSError):
+                _threads.fork_call(lambda: 1)
+    assert open_fds() == before
+    previous = signal.signal(signal.SIGCHLD, signal.SIG_IGN)  # the kernel reaps children itself
+    try:
+        assert _threads.forked_map(abs, [-1, 2, -3], 2) == [1, 2, 3]
+    finally:
+        signal.signal(signal.SIGCHLD, previous)
+
+
+class _TwoArguments(Exception):
+    def __init__(self, what, detail):
+        super().__init__(f"{what}: {detail}")
+
+
+@linux_only
+def test_a_childs_exception_that_cannot_be_rebuilt_comes_back_as_its_text_and_traceback():
+    from imuavar._threads import fork_call
+
+    def fails():
+        raise _TwoArguments("adev_accel", "custom error")
+
+    with pytest.raises(RuntimeError, match=r"_TwoArguments: adev_accel: custom error \(in a forked worker") as info:
+        fork_call(fails).result()
+    assert "in fails" in str(info.value)  # the child's traceback
+
+
+@linux_only
+def test_a_forked_child_dies_with_its_parent(tmp_path):
+    """A run killed outright (SIGKILL, SIGTERM) leaves no child behind holding its output folder's lock."""
+    import subprocess
+    import time
+
+    script = (f"import os, time\nfrom imuavar._threads import fork_call\n"
+              f"child = fork_call(lambda: time.sleep(60))\n"
+              f"open({str(tmp_path / 'pid')!r}, 'w').write(str(child.pid))\ntime.sleep(60)\n")
+    parent = subprocess.Popen([sys.executable, "-c", script])
+    try:
+        for _ in range(500):
+            if (tmp_path / "pid").exists() and (tmp_path / "pid").read_text():
+                break
+            time.sleep(0.01)
+        child = int((tmp_path / "pid").read_text())
+        parent.kill()
+        parent.wait()
+        for _ in range(500):
+            try:
+                with open(f"/proc/{child}/stat") as stat:
+                    if stat.read().rsplit(")", 1)[1].split()[0] == "Z":  # dead, not yet reaped by init
+                        break
+            except FileNotFoundError:
+                break
+            time.sleep(0.01)
+        else:
+            raise AssertionError("the forked child outlived its parent")
+    finally:
+        parent.kill()

@@ -132,27 +132,38 @@ def test_fit_real_joins_the_start_bias_to_n_alone(grid, monkeypatch):
 
 
 def test_each_row_of_a_misfit_says_what_was_done_to_its_own_interval():
-    """The table's mark (`misfit_label`) and the plot's legend follow the window's verdict: under a failed
-    chi-squared test every row says 'widened by the Birge ratio', only N's also names the start's bias;
-    where the model leaves the band the rows and the legend say 'not a result'."""
+    """The table's mark (`misfit_label`) and the plot's legend say what was done to the intervals
+    (`FitWindow.intervals`, as `fit_real` sets it): under a failed chi-squared test every row says 'widened by
+    the Birge ratio', only N's also names the start's bias; where the model leaves the band, or a misfit's
+    intervals were left as fitted (a whole-curve fit), the legend says 'not a result'."""
     from types import SimpleNamespace
 
     from imuavar.characterization import misfit_label
     from imuavar.fit import FitWindow
+    from imuavar.fit._results import interval_note
     from imuavar.plotting import _misfit_legend
 
-    widened = FitWindow(tau_min=0.1, tau_max=100.0, chosen="auto", misfit=True, birge=1.48, start_factor=2.69)
-    fit = SimpleNamespace(window=widened)
-    assert misfit_label(fit, "N") == ("MISFIT: intervals widened by the Birge ratio 1.48; N's widened by 2.69 "
-                                      "for the start's bias")
-    assert misfit_label(fit, "B") == misfit_label(fit, "GM_tau") == "MISFIT: intervals widened by the Birge ratio 1.48"
+    def window(misfit, outside, birge, start=1.0):
+        return FitWindow(tau_min=0.1, tau_max=100.0, chosen="auto", misfit=misfit, outside_band=outside,
+                         birge=birge, start_factor=start, intervals=interval_note(misfit, outside, birge, start))
+
+    def label(w, term):
+        return misfit_label(SimpleNamespace(window=w), term)
+
+    widened = window(True, False, 1.48, 2.69)
+    assert label(widened, "N") == ("MISFIT: intervals widened by the Birge ratio 1.48; N's widened by 2.69 for "
+                                   "the start's bias")
+    assert label(widened, "B") == label(widened, "GM_tau") == "MISFIT: intervals widened by the Birge ratio 1.48"
     assert _misfit_legend(widened) == " - MISFIT, intervals ×1.48 (Birge)"
     # a Birge ratio below 1 widens nothing: the factor is at least 1
-    assert misfit_label(SimpleNamespace(window=FitWindow(0.1, 1.0, "auto", misfit=True, birge=0.7)), "K") == (
-        "MISFIT: intervals widened by the Birge ratio 1")
-    withheld = FitWindow(0.1, 100.0, "auto", misfit=True, outside_band=True, birge=3.0, start_factor=2.0)
-    assert {misfit_label(SimpleNamespace(window=withheld), t) for t in ("N", "B")} == {
-        "MISFIT: not a result (intervals withheld)"}
+    assert label(window(True, False, 0.7), "K") == "MISFIT: intervals widened by the Birge ratio 1"
+    withheld = window(True, True, 3.0, 2.0)
+    assert {label(withheld, t) for t in ("N", "B")} == {"MISFIT: not a result (intervals withheld)"}
     assert _misfit_legend(withheld) == " - MISFIT, not a result"
-    fitted = FitWindow(0.1, 100.0, "auto", start_factor=2.0)
-    assert misfit_label(SimpleNamespace(window=fitted), "N") == "" and _misfit_legend(fitted) == ""
+    whole_curve = FitWindow(0.1, 100.0, "whole curve", misfit=True, birge=2.96)  # intervals left as fitted
+    assert label(whole_curve, "B") == "MISFIT: intervals as fitted"
+    assert _misfit_legend(whole_curve) == " - MISFIT, not a result"
+    fitted = window(False, False, 0.9, 2.0)
+    assert label(fitted, "N") == "" and _misfit_legend(fitted) == ""
+    assert fitted.intervals_of("N") == "N's widened by 2 for the start's bias" and fitted.intervals_of("K") == (
+        "as fitted")

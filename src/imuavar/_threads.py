@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import functools
 import os
+import signal
 import sys
 import threading
 import warnings
@@ -127,56 +128,85 @@ def thread_map(func: Callable[[Any], Any], items, workers: int) -> list:
         return list(pool.map(func, items))
 
 
+# Python 3.12+ warns of forking a process with threads: a child could inherit a lock another thread held.
+# `can_fork` allows a fork only beside this package's own threads, which hold none a child takes
+warnings.filterwarnings("ignore", message=r"This process .* is multi-threaded", category=DeprecationWarning,
+                        module=r"imuavar\._threads")
+
+
 class Forked:
     """A call running in a forked copy of this process (`fork_call`): `result` waits for what it returned (or
     raises what it raised), `cancel` stops it."""
 
     def __init__(self, pid: int, read_end: int):
-        self.pid, self._read_end = pid, read_end
+        self.pid: int | None = pid
+        self._read_end: int | None = read_end
 
     def result(self):
         import pickle
 
+        payload, received = None, False
         try:
             with os.fdopen(self._read_end, "rb") as pipe:
-                message = pipe.read()
-        finally:
-            self._read_end = None
-            _, status = os.waitpid(self.pid, 0)
-            self.pid = None
-        if not message:
-            raise RuntimeError("a forked worker process ended without a result (exit code "
-                               f"{os.waitstatus_to_exitcode(status)})")
-        ok, payload = pickle.loads(message)
+                self._read_end = None
+                try:
+                    payload, received = pickle.load(pipe), True
+                except Exception:  # noqa: BLE001  (nothing, or a stream cut short: no result, said below)
+                    pass
+        except BaseException:  # an interrupt while waiting: the child is stopped, not left behind
+            self.cancel()
+            raise
+        status = self._reap()
+        if not received:
+            raise RuntimeError("a forked worker process ended without a result"
+                               + (f" (exit code {os.waitstatus_to_exitcode(status)})" if status is not None else ""))
+        ok, value = payload
         if not ok:
-            raise payload
-        return payload
+            raise value
+        return value
 
     def cancel(self) -> None:
-        if self.pid is None:
-            return
+        """Stop the child (if it runs) and reap it."""
         if self._read_end is not None:
             with suppress(OSError):
                 os.close(self._read_end)
-        with suppress(OSError):
-            os.kill(self.pid, 9)
-        with suppress(OSError):
-            os.waitpid(self.pid, 0)
-        self.pid = None
+            self._read_end = None
+        if self.pid is not None:
+            with suppress(OSError):
+                os.kill(self.pid, signal.SIGKILL)
+            self._reap()
+
+    def _reap(self) -> int | None:
+        pid, self.pid = self.pid, None
+        if pid is None:
+            return None
+        try:
+            return os.waitpid(pid, 0)[1]
+        except ChildProcessError:  # reaped by someone else (SIGCHLD ignored): its message is what counts
+            return None
 
 
 def can_fork() -> bool:
-    """Whether work can go to forked copies of this process (`fork_call`): on Linux only, where ``fork`` is the
-    platform's way (macOS' system libraries and Windows have none that is safe)."""
-    return hasattr(os, "fork") and sys.platform.startswith("linux")
+    """Whether work can go to forked copies of this process (`fork_call`): on Linux (macOS' system libraries
+    and Windows have no safe ``fork``), from the main thread, with no other threads than this package's own
+    (named ``imuavar-...``) and tqdm's monitor, so that no lock a child needs (matplotlib's drawing lock, a
+    stream's) can be held by a thread that does not exist in the child. Called from a thread of the caller's
+    own, the work stays in this process."""
+    if not (hasattr(os, "fork") and sys.platform.startswith("linux")):
+        return False
+    if threading.current_thread() is not threading.main_thread():
+        return False
+    return all(t is threading.current_thread() or t.name.startswith("imuavar-") or type(t).__name__ == "TMonitor"
+               for t in threading.enumerate())
 
 
 def fork_call(func: Callable[[], Any]) -> Forked:
     """Start ``func()`` in a forked copy of this process and return at once (`Forked`; `can_fork` must hold).
 
     For work that holds the GIL (Python loops, drawing), which threads cannot run side by side. The child
-    inherits everything (``func`` need not be picklable); what it returns must be. It leaves without running
-    atexit handlers or flushing inherited buffers.
+    inherits everything (``func`` need not be picklable); what it returns must be, and is streamed back. It
+    dies with this process, and leaves without running atexit handlers or flushing inherited buffers. An
+    OSError from the fork itself (no memory or process to be had) is raised here.
 
     Examples
     --------
@@ -184,35 +214,63 @@ def fork_call(func: Callable[[], Any]) -> Forked:
     45
     """
     read_end, write_end = os.pipe()
-    with warnings.catch_warnings():
-        # Python 3.12+ warns of forking a process with threads (BLAS workers, an import, tqdm's monitor): a child
-        # could inherit a lock one of them held. The children here run numpy code or draw figures and write
-        # files, which take none of those locks
-        warnings.filterwarnings("ignore", "This process .* is multi-threaded", DeprecationWarning)
+    parent = os.getpid()
+    signals = {signal.SIGINT, signal.SIGTERM}
+    # no interrupt between the fork and the child's own handling: it would unwind the caller's code in the child
+    blocked = signal.pthread_sigmask(signal.SIG_BLOCK, signals)
+    try:
         pid = os.fork()
+    except BaseException:
+        signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
+        os.close(read_end)
+        os.close(write_end)
+        raise
     if pid == 0:
+        code = 1
         try:
             os.close(read_end)
+            _die_with(parent)
+            signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
             _child_run(func, write_end)
+            code = 0
         finally:
-            os._exit(0)
+            os._exit(code)
+    signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
     os.close(write_end)
     return Forked(pid, read_end)
 
 
-def _child_run(func: Callable[[], Any], write_end: int) -> None:
-    """A forked child's work (`fork_call`): its result, or the exception it raised, pickled to the pipe."""
-    import pickle
+def _die_with(parent: int) -> None:
+    """Have the kernel kill this (forked) process when its parent dies (Linux ``PR_SET_PDEATHSIG``), so that no
+    child outlives a killed run holding its output folder's lock; gone already if the parent is."""
+    import ctypes
 
-    try:
-        message = pickle.dumps((True, func()))
-    except BaseException as exc:  # noqa: BLE001  (every failure goes back to the parent)
-        try:
-            message = pickle.dumps((False, exc))
-        except Exception:  # noqa: BLE001  (an exception that cannot be pickled: its text)
-            message = pickle.dumps((False, RuntimeError(f"{type(exc).__name__}: {exc}")))
+    with suppress(OSError, AttributeError):
+        ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL), 0, 0, 0)  # PR_SET_PDEATHSIG
+    if os.getppid() != parent:
+        os._exit(1)
+
+
+def _child_run(func: Callable[[], Any], write_end: int) -> None:
+    """A forked child's work (`fork_call`): its result streamed to the pipe, or the exception it raised
+    (its text, with the child's traceback, where the exception itself cannot be sent)."""
+    import pickle
+    import traceback
+
     with os.fdopen(write_end, "wb") as pipe:
-        pipe.write(message)
+        try:
+            result = func()
+        except BaseException as exc:  # noqa: BLE001  (every failure goes back to the parent)
+            try:
+                message = pickle.dumps((False, exc))
+                pickle.loads(message)
+            except Exception:  # noqa: BLE001  (an exception that cannot be sent: its text and traceback)
+                text = "".join(traceback.format_exception(exc)).rstrip()
+                message = pickle.dumps((False, RuntimeError(f"{type(exc).__name__}: {exc} (in a forked worker "
+                                                            f"process:\n{text})")))
+            pipe.write(message)
+            return
+        pickle.dump((True, result), pipe, protocol=5)  # streamed: no second copy of a large result
 
 
 def forked_map(func: Callable[[Any], Any], items, workers: int) -> list:
@@ -220,8 +278,8 @@ def forked_map(func: Callable[[Any], Any], items, workers: int) -> list:
 
     For work that holds the GIL, which threads cannot run side by side (drawing and saving matplotlib
     figures). Items go to the processes in turn (item ``k`` to process ``k % workers``), each child's share
-    through `fork_call`. Where `can_fork` does not hold or ``workers`` is 1, the items run here in order; a
-    share whose fork fails (no memory or process to be had) runs here too.
+    through `fork_call`. Where `can_fork` does not hold (e.g. on another thread) or ``workers`` is 1, the items
+    run here in order; a share whose fork fails (no memory or process to be had) runs here too.
 
     Examples
     --------

@@ -391,14 +391,15 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
                                                   "gap-free segments (--on-gap segments)"))
             deviation = "oadev"
     workers = 1 if lazy else axis_workers(n_rows, len(cols))
-    kernel_task = []
+    kernel_task, forked = [], False
     if method == "wls" and len(segments) <= 1 and grid in ("log", "octave", "decade") and n_rows >= 5:
         # the fits' covariance kernel depends only on the grid, so it is built beside the first axes' checks and
-        # AVAR: as the axis threads' first task, its GIL-bound lag nodes in a forked process from now on (so
-        # that they do not stall the axis threads), or on its own thread beside a single one
+        # AVAR: in a forked process from now on (its Python loop would stall the axis threads), else as the
+        # axis threads' first task, or on its own thread beside a single one
         sizes = cluster_sizes(n_rows, grid, per_decade=per_decade)
         if workers > 1:
-            kernel_task = kernel_tasks(sizes, n_rows, fs, fork=can_fork())
+            forked = can_fork()
+            kernel_task = kernel_tasks(sizes, n_rows, fs, fork=forked)
         else:
             prefetch_kernel(sizes, n_rows, fs)
     if lazy:  # the spike search's running median and the spectral-line search need a column in memory
@@ -443,13 +444,17 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
         finally:
             bar.update(1)
 
-    # with its lag nodes on the way from a forked process, the kernel's task comes after the first axes: the
-    # first fit to need it finishes it (and the task then finds it built); else it is the threads' first task
+    # on its way from a forked process, the kernel's task (receiving it) comes after the first axes: the first
+    # fit to need it receives it (and the task then finds it built); else it is the threads' first task
     tasks = [functools.partial(analyse, j) for j in range(len(cols))]
-    at = workers if (kernel_task and can_fork()) else 0
+    at = workers if forked else 0
     tasks[at:at] = kernel_task
-    outcomes = [out for k, out in enumerate(thread_map(lambda task: task(), tasks, workers))
-                if not (kernel_task and k == at)]
+    try:
+        outcomes = [out for k, out in enumerate(thread_map(lambda task: task(), tasks, workers))
+                    if not (kernel_task and k == at)]
+    finally:
+        for task in kernel_task:  # never run (an interrupt, a failed axis): its forked build is stopped
+            task.cancel()
     for col, ((finding, spike), _) in zip(cols, outcomes, strict=True):
         if spike is not None:
             spikes[col] = spike

@@ -281,8 +281,8 @@ def plot_adev_fit(results: dict, fits: dict, *, bands: dict | None = None, unit:
     fits : dict of str -> NoiseFit
         `imuavar.fit_noise` of each result, same keys. A fit with a `imuavar.fit.FitWindow` is drawn over the
         tau range it fitted (shaded), as fitted (filter term and spectral lines included), dashed and labelled
-        "MISFIT, not a result" where the model leaves the data's band (intervals withheld), "MISFIT, intervals
-        x<Birge ratio>" where only the chi-squared test fails.
+        "MISFIT, intervals x<Birge ratio>" where they were widened by the Birge ratio (the chi-squared test
+        fails), else "MISFIT, not a result" (the model leaves the data's band: intervals withheld).
     bands : dict of str -> (low, high), optional
         ADEV confidence bounds per axis (e.g. from `imuavar.confidence_intervals`).
     unit : str
@@ -325,12 +325,13 @@ def plot_adev_fit(results: dict, fits: dict, *, bands: dict | None = None, unit:
 
 
 def _misfit_legend(window) -> str:
-    """The legend's word on a fit the model does not describe, as its table rows say (withheld or widened)."""
+    """The legend's word on a fit the model does not describe: its intervals widened by the Birge ratio, as its
+    table rows say, or else not a result (withheld, or a misfit whose intervals nothing widened)."""
     if not window.misfit:
         return ""
-    if window.outside_band:
-        return " - MISFIT, not a result"
-    return f" - MISFIT, intervals ×{max(window.birge, 1.0):.3g} (Birge)"
+    if window.birge_widened:
+        return f" - MISFIT, intervals ×{max(window.birge, 1.0):.3g} (Birge)"
+    return " - MISFIT, not a result"
 
 
 _DEV_LABELS = {"avar": "Allan deviation", "hvar": "Hadamard deviation", "ohvar": "overlapping Hadamard deviation",

@@ -310,9 +310,26 @@ class _KernelCache:
         self._lock = threading.Lock()
 
     def clear(self) -> None:
+        """Forget every kernel, and stop the builds no one has begun (their forked processes)."""
         with self._lock:
             self._kernels.clear()
             self.hits = self.misses = 0
+            pending = list(self._building.values())
+        for build in pending:
+            self.cancel(build)
+
+    cache_clear = clear  # (the name functools' caches have, which the mutation runs' plugin empties)
+
+    def cancel(self, build: _Build) -> None:
+        """Drop ``build`` if no one has begun it (its task never ran): its forked process is stopped."""
+        if not build.claim():
+            return
+        if build.forked is not None:
+            build.forked.cancel()
+        with self._lock:
+            if self._building.get(build.key) is build:
+                del self._building[build.key]
+        build.done.set()
 
     def tasks(self, key: tuple, fork: bool = False) -> list[Callable[[], None]]:
         """A call that builds the kernel of ``key`` unless a fit asking for it has begun to (none if it is built
@@ -324,7 +341,7 @@ class _KernelCache:
                 return []
             forked = None
             if fork:
-                from .._threads import fork_call
+                from .._threads import fork_call  # (imported here: the package's modules import this one)
 
                 m, n_terms, n_samples, fs, overlapping, long_range = key
                 try:
@@ -334,12 +351,7 @@ class _KernelCache:
                 except OSError:  # no process to be had (memory, a process limit): built here
                     forked = None
             build = self._building[key] = _Build(self, key, forked)
-
-        def run() -> None:
-            if build.claim():
-                build.run()
-
-        return [run]
+        return [_KernelTask(self, build)]
 
     def get(self, key: tuple) -> _CovarianceKernel:
         while True:
@@ -367,6 +379,21 @@ class _KernelCache:
                 self._kernels[build.key] = kernel
                 while len(self._kernels) > self.size:
                     self._kernels.pop(next(iter(self._kernels)))
+
+
+class _KernelTask:
+    """The call `_KernelCache.tasks` returns: builds the kernel unless a fit has begun to; `cancel` drops a
+    build that never ran (its task cancelled), so that no forked process waits for a reader."""
+
+    def __init__(self, cache: _KernelCache, build: _Build):
+        self.cache, self.build = cache, build
+
+    def __call__(self) -> None:
+        if self.build.claim():
+            self.build.run()
+
+    def cancel(self) -> None:
+        self.cache.cancel(self.build)
 
 
 _KERNELS = _KernelCache()

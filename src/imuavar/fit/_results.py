@@ -54,6 +54,9 @@ class Term:
 _NAN_RANGE = (math.nan, math.nan)
 
 
+BIRGE_WIDENED = "widened by the Birge ratio"
+
+
 def interval_note(misfit: bool, outside_band: bool, birge: float, start_factor: float = 1.0) -> str:
     """What a fit's verdict did to its 68 % intervals (`FitWindow.intervals`): ``"withheld"`` (the model leaves
     the data's band), ``"widened by the Birge ratio ..."`` (the chi-squared test fails), ``"as fitted"``; and
@@ -70,7 +73,7 @@ def interval_note(misfit: bool, outside_band: bool, birge: float, start_factor: 
     if misfit and outside_band:
         return "withheld"
     if misfit:
-        return f"widened by the Birge ratio {max(birge, 1.0):.3g}" + (f"; {start}" if start else "")
+        return f"{BIRGE_WIDENED} {max(birge, 1.0):.3g}" + (f"; {start}" if start else "")
     return start or "as fitted"
 
 
@@ -148,10 +151,16 @@ class FitWindow:
         return out
 
     def intervals_of(self, term: str) -> str:
-        """What the misfit and the window's start did to ``term``'s 68 % interval (`interval_note`): the start's
-        bias widens N's only."""
-        return interval_note(self.misfit, self.outside_band, self.birge,
-                             self.start_factor if term == "N" else 1.0)
+        """What was done to ``term``'s 68 % interval: `intervals`, but for N's widening for the start's bias,
+        which no other term's has."""
+        if term == "N" or self.start_factor <= 1.0:
+            return self.intervals
+        return interval_note(self.misfit, self.outside_band, self.birge)
+
+    @property
+    def birge_widened(self) -> bool:
+        """The intervals were widened by the Birge ratio (a misfit inside the data's band, `interval_note`)."""
+        return self.intervals.startswith(BIRGE_WIDENED)
 
     def as_dict(self) -> dict:
         """The window as plain JSON types (summary.json's ``window``)."""
