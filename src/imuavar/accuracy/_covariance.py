@@ -308,6 +308,7 @@ class _KernelCache:
         self._kernels: dict[tuple, _CovarianceKernel] = {}
         self._building: dict[tuple, _Build] = {}
         self._lock = threading.Lock()
+        self.cache_clear = self.clear  # (the name functools' caches have, which the mutation runs' plugin empties)
 
     def clear(self) -> None:
         """Forget every kernel, and stop the builds no one has begun (their forked processes)."""
@@ -317,8 +318,6 @@ class _KernelCache:
             pending = list(self._building.values())
         for build in pending:
             self.cancel(build)
-
-    cache_clear = clear  # (the name functools' caches have, which the mutation runs' plugin empties)
 
     def cancel(self, build: _Build) -> None:
         """Drop ``build`` if no one has begun it (its task never ran): its forked process is stopped."""
