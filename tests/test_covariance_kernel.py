@@ -226,11 +226,12 @@ def test_the_prefetched_kernel_is_the_one_the_fit_uses(monkeypatch, workers):
 def test_a_kernel_received_from_a_fork_or_built_here_after_the_fork_failed_is_the_same():
     """The kernel a forked process builds is the one this process would build, to the bit; a forked process
     that dies leaves the build to this process."""
-    from imuavar._threads import can_fork
+    import sys
+
     from imuavar.accuracy import _covariance
 
-    if not can_fork():
-        pytest.skip("no fork on this platform")
+    if not sys.platform.startswith("linux"):
+        pytest.skip("fork_call forks on Linux only")
     m, n, fs = np.array([1, 2, 4, 8, 16, 32]), 2000, 100.0
     terms = dict(N=1e-3, B=1e-4, K=1e-5, gm_sigma=1e-4, gm_tau=0.2)
     _covariance._KERNELS.clear()

@@ -221,9 +221,18 @@ def test_axis_threads_run_with_a_short_switch_interval_and_give_the_callers_back
 linux_only = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="forked_map forks on Linux only")
 
 
+@pytest.fixture
+def forking(monkeypatch):
+    """forked_map forks whatever threads earlier tests left in this process (its thread rule is tested on
+    its own, in `test_nothing_is_forked_from_another_thread_or_beside_a_callers_thread`)."""
+    from imuavar import _threads
+
+    monkeypatch.setattr(_threads, "can_fork", lambda: True)
+
+
 @linux_only
 @pytest.mark.parametrize("workers", [2, 3])
-def test_forked_map_runs_items_in_other_processes_and_keeps_their_order(workers):
+def test_forked_map_runs_items_in_other_processes_and_keeps_their_order(workers, forking):
     import threading
 
     from imuavar._threads import forked_map
@@ -242,8 +251,8 @@ def test_forked_map_runs_items_in_other_processes_and_keeps_their_order(workers)
 
 
 @linux_only
-def test_forked_map_raises_a_childs_exception_and_reports_a_child_that_died():
-    from imuavar._threads import forked_map
+def test_forked_map_raises_a_childs_exception_and_reports_a_child_that_died(forking):
+    from imuavar._threads import fork_call, forked_map
 
     def full(x):
         if x == 1:
@@ -254,17 +263,12 @@ def test_forked_map_raises_a_childs_exception_and_reports_a_child_that_died():
         forked_map(full, [0, 1], 2)
     assert info.value.errno == errno.ENOSPC
 
-    def dies(x):
-        if x == 1:
-            os._exit(3)
-        return x
-
     with pytest.raises(RuntimeError, match=r"ended without a result \(exit code 3\)"):
-        forked_map(dies, [0, 1], 2)
+        fork_call(lambda: os._exit(3)).result()
 
 
 @linux_only
-def test_forked_map_stops_and_reaps_its_children_when_this_process_fails(tmp_path):
+def test_forked_map_stops_and_reaps_its_children_when_this_process_fails(tmp_path, forking):
     import time
 
     from imuavar._threads import forked_map
@@ -284,7 +288,7 @@ def test_forked_map_stops_and_reaps_its_children_when_this_process_fails(tmp_pat
 
 
 @linux_only
-def test_forked_map_runs_a_share_here_when_no_process_can_be_forked(monkeypatch):
+def test_forked_map_runs_a_share_here_when_no_process_can_be_forked(monkeypatch, forking):
     from imuavar import _threads
 
     def no_fork():
@@ -302,7 +306,6 @@ def test_nothing_is_forked_from_another_thread_or_beside_a_callers_thread():
 
     from imuavar._threads import can_fork, forked_map
 
-    assert can_fork()
     seen = []
     worker = threading.Thread(target=lambda: seen.append((can_fork(), forked_map(lambda x: os.getpid(), [0, 1], 2))))
     worker.start()
@@ -319,7 +322,7 @@ def test_nothing_is_forked_from_another_thread_or_beside_a_callers_thread():
 
 
 @linux_only
-def test_a_failed_fork_closes_its_pipe_and_a_reaped_child_still_gives_its_result(monkeypatch):
+def test_a_failed_fork_closes_its_pipe_and_a_reaped_child_still_gives_its_result(monkeypatch, forking):
     import signal
 
     from imuavar import _threads
@@ -342,8 +345,14 @@ def test_a_failed_fork_closes_its_pipe_and_a_reaped_child_still_gives_its_result
 
 
 class _TwoArguments(Exception):
+    """An exception pickle cannot rebuild (its __init__ takes two arguments, its args hold one) nor send (a lock
+    among its attributes, which libraries that pickle exceptions by their __dict__, tblib, cannot send either)."""
+
     def __init__(self, what, detail):
+        import threading
+
         super().__init__(f"{what}: {detail}")
+        self.lock = threading.Lock()
 
 
 @linux_only

@@ -83,9 +83,10 @@ def test_a_run_into_a_locked_folder_fails_at_once_and_changes_nothing(tmp_path, 
 
 @pytest.mark.parametrize("sensor", ["gyro", "accel"])  # (drawn in this process and in a forked one)
 def test_a_write_error_names_the_file_and_keeps_the_old_set(tmp_path, monkeypatch, capsys, sensor):
-    from imuavar import characterization
+    from imuavar import _threads, characterization
 
     monkeypatch.setattr(characterization, "cores", lambda: 2)
+    monkeypatch.setattr(_threads, "can_fork", lambda: True)  # (whatever threads earlier tests left)
     log = _write_log(tmp_path / "log.csv")
     out = tmp_path / "out"
     assert main(["analyze", str(log), "--out", str(out)]) == 0
@@ -109,8 +110,9 @@ def test_a_write_error_names_the_file_and_keeps_the_old_set(tmp_path, monkeypatc
 
 
 def test_figures_drawn_side_by_side_in_processes_are_the_files_drawn_one_by_one(tmp_path, monkeypatch):
-    from imuavar import characterization
+    from imuavar import _threads, characterization
 
+    monkeypatch.setattr(_threads, "can_fork", lambda: True)  # (whatever threads earlier tests left)
     log = _write_log(tmp_path / "log.csv", columns=("ax", "ay", "gx", "gz"))
     folders = {}
     for workers in (1, 2):
