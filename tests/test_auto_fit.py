@@ -140,7 +140,7 @@ def test_auto_fit_gauss_markov_term_by_the_likelihood_ratio_test_or_asked_for():
     assert sigma.value == pytest.approx(truth["gm_sigma"], rel=2e-4) and sigma.low < sigma.value < sigma.high
     share = avar_model(res.tau, gm_sigma=truth["gm_sigma"], gm_tau=truth["gm_tau"]) / res.avar
     assert sigma.tau_range == t_c.tau_range == (res.tau[share >= 0.2].min(), res.tau[share >= 0.2].max())
-    assert t_c.note == "interval where the profiled chi**2 rises by 1; GM_sigma's is conditional on it"
+    assert t_c.note == "interval where the profiled chi**2 rises by 1; the other intervals carry its error"
     assert fit.N == pytest.approx(truth["N"], rel=1e-6) and fit.K == pytest.approx(truth["K"], rel=1e-4)
     for name in ("Q", "B", "R"):  # dropped beside the Gauss-Markov term: bounded at its correlation time
         term = fit.terms[name]
@@ -355,7 +355,7 @@ def test_auto_fit_gauss_markov_time_interval_bounded_or_not(sigma, gm_tau, unbou
     res = _exact_curve(lambda tau: avar_model(tau, fs=EXACT_FS, N=7e-3, K=3e-4, gm_sigma=sigma, gm_tau=gm_tau))
     t_c = fit_real(res, None, None, terms=("N", "K"), gauss_markov=True).fit.terms["GM_tau"]
     assert t_c.value == pytest.approx(gm_tau, rel=2e-4)
-    base = "interval where the profiled chi**2 rises by 1; GM_sigma's is conditional on it"
+    base = "interval where the profiled chi**2 rises by 1; the other intervals carry its error"
     assert t_c.note == (base + f"; it never does on the {unbounded}: unbounded there" if unbounded else base)
     assert (t_c.low == 0.0) == ("lower" in unbounded) and (t_c.high == math.inf) == ("upper" in unbounded)
     assert 0.0 <= t_c.low < gm_tau < t_c.high
@@ -374,3 +374,40 @@ def test_auto_fit_leaves_in_a_line_under_one_percent_of_the_curve():
     real = fit_real(res, y, None)
     assert real.features.features == () and not np.any(real.feature_avar)
     assert real.fit.window.feature_freqs == () and not any("spectral" in msg for _, msg in real.findings)
+
+
+def _gauss_newton_se(res, coefs: dict, k: int, free_tau: bool) -> float:
+    """Standard error of the k-th squared coefficient of (N, K, GM) in the GLS fit with the estimators'
+    covariance at ``coefs``: (J' C**-1 J)**-1, J the term columns and, with ``free_tau``, the model's derivative
+    in log gm_tau (central difference)."""
+    from imuavar.fit import avar_covariance
+    from imuavar.model import term_basis
+
+    jac = term_basis(res.tau, ["N", "K", "GM"], coefs["gm_tau"], res.fs)
+    if free_tau:
+        h = 1e-4
+        gm = [avar_model(res.tau, fs=res.fs, gm_sigma=coefs["gm_sigma"], gm_tau=coefs["gm_tau"] * math.exp(s * h))
+              for s in (1, -1)]
+        jac = np.column_stack([jac, (gm[0] - gm[1]) / (2.0 * h)])
+    cov = avar_covariance(res.m, res.n_samples, res.fs, **coefs)
+    return math.sqrt(np.linalg.inv(jac.T @ np.linalg.solve(cov, jac))[k, k])
+
+
+def test_the_intervals_carry_the_profiled_correlation_times_error():
+    # The correlation time is profiled from the same curve, so each squared coefficient's standard error is the
+    # Gauss-Newton one over all parameters, log gm_tau included (not the one at the profiled time held fixed):
+    # each end x of a 68 % interval solves |x - c| = se(x), se from the covariance at x. On this curve holding
+    # the time fixed gives K's se 9-11 % and GM_sigma's 31-32 % smaller: the ends would miss by that much.
+    # gm_tau on the weights' grid of correlation times (16 per decade), so the fit's covariance is at it exactly.
+    truth = {"N": 7e-3, "K": 3e-4, "gm_sigma": 0.004, "gm_tau": 10 ** (21 / 16)}
+    res = _exact_curve(lambda tau: avar_model(tau, fs=EXACT_FS, **truth))
+    fit = fit_real(res, None, None, terms=("N", "K"), gauss_markov=True).fit
+    assert fit.active == ("N", "K", "GM") and fit.window.filter_c == 0.0
+    for name, key, k in (("N", "N", 0), ("K", "K", 1), ("GM_sigma", "gm_sigma", 2)):
+        term = fit.terms[name]
+        for end in (term.low, term.high):
+            se = _gauss_newton_se(res, {**truth, key: end}, k, free_tau=True)
+            assert abs(end**2 - term.value**2) == pytest.approx(se, rel=1e-3), (name, end)
+    # the test can tell: with the time held fixed the se at K's upper end is 11 % smaller (its end 1.12 se out)
+    se_fixed = _gauss_newton_se(res, {**truth, "K": fit.terms["K"].high}, 1, free_tau=False)
+    assert (fit.terms["K"].high ** 2 - fit.K**2) / se_fixed > 1.05

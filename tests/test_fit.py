@@ -376,7 +376,7 @@ def test_gauss_markov_time_of_a_noise_free_curve_to_the_optimiser_tolerance():
     assert fit.N == pytest.approx(2e-3, rel=1e-6)
     t_c = fit.terms["GM_tau"]
     assert t_c.low < 5.0 < t_c.high and t_c.unit == "s"
-    assert t_c.note == "interval where the profiled chi**2 rises by 1; GM_sigma's is conditional on it"
+    assert t_c.note == "interval where the profiled chi**2 rises by 1; the other intervals carry its error"
     assert t_c.tau_range == fit.terms["GM_sigma"].tau_range
     # the parameters: N, GM_sigma and its correlation time
     assert (fit.method, fit.active, fit.dof) == ("wls", ("N", "GM"), res.tau.size - 3)

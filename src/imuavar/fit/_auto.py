@@ -115,7 +115,7 @@ def _final_fit(curve: _tau_window._Curve, first: int, last: int, gm: bool, unit:
         terms.append(Term(label, math.sqrt(c[k]), math.sqrt(lo2), math.sqrt(hi2), t_unit, rng, note))
         if name == "GM":
             lo_t, hi_t = prob.gm_tau_interval(active, _whitener(state.weights_cov), gm_tau, state.chi2)
-            note = "interval where the profiled chi**2 rises by 1; GM_sigma's is conditional on it"
+            note = "interval where the profiled chi**2 rises by 1; the other intervals carry its error"
             if math.isnan(lo_t) or math.isnan(hi_t):
                 sides = [side for side, bound in (("lower", lo_t), ("upper", hi_t)) if math.isnan(bound)]
                 note += f"; it never does on the {' and '.join(sides)} side{'s' * (len(sides) > 1)}: unbounded there"

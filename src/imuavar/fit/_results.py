@@ -173,7 +173,8 @@ class NoiseFit:
     active : tuple of str
         Terms kept in the final fit (``"GM"`` for a Gauss-Markov term).
     coef_cov : ndarray
-        Covariance of the squared coefficients of `active` (``"wls"``), in their units squared.
+        Covariance of the squared coefficients of `active` (``"wls"``), in their units squared, at the fitted
+        Gauss-Markov correlation time (the terms' 68 % intervals also carry that time's uncertainty).
     fs : float
         Sampling frequency of the data, Hz.
     n_samples : int

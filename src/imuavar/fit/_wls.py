@@ -38,6 +38,12 @@ _RESOLVED_Z = 2.0     # a kept term this few standard errors from 0 is flagged "
 GM_WEIGHT_STEPS_PER_DECADE = 16
 
 
+#: Step in log T of the central difference for the model's derivative in the Gauss-Markov correlation time: the
+#: columns are smooth in log T, so the difference's truncation (step**2) and round-off (1e-16 / step) are both
+#: far below the 1e-6 to which the intervals are solved.
+_LOG_T_STEP = 1e-4
+
+
 def _weights_gm_tau(gm_tau: float) -> float:
     step = GM_WEIGHT_STEPS_PER_DECADE
     return float(10.0 ** (round(math.log10(gm_tau) * step) / step))
@@ -178,12 +184,32 @@ class _WlsProblem:
         c, cov_c, chi2, gm_tau = self.gls(names, _whitener(cov))
         return _WlsState(list(names), c, cov_c, chi2, gm_tau, cov)
 
+    def jacobian(self, names: Sequence[str], c: np.ndarray, gm_tau: float | None) -> np.ndarray:
+        """The model's derivatives at ``c``: the design's columns (in the squared coefficients) and, with a
+        Gauss-Markov term of positive variance, a last column in its log correlation time (central difference).
+
+        The correlation time is estimated from the same curve (profiled), so the linear coefficients' errors
+        include its own: the Gauss-Newton covariance of a separable nonlinear least-squares fit (Golub &
+        Pereyra 1973) takes the inverse of the whitened Jacobian's normal matrix over all parameters, not over
+        the linear ones at the profiled value.
+        """
+        design = self.design(names, gm_tau)
+        if gm_tau is None or "GM" not in names:
+            return design
+        k = list(names).index("GM")
+        if not c[k] > 0:
+            return design
+        up = self.design(names, gm_tau * math.exp(_LOG_T_STEP))[:, k]
+        down = self.design(names, gm_tau * math.exp(-_LOG_T_STEP))[:, k]
+        return np.column_stack([design, c[k] * (up - down) / (2.0 * _LOG_T_STEP)])
+
     def se_at(self, names: Sequence[str], c: np.ndarray, gm_tau: float | None, k: int, value: float) -> float:
-        """Standard error of the k-th squared coefficient if it were ``value`` (the others as in ``c``)."""
+        """Standard error of the k-th squared coefficient if it were ``value`` (the others as in ``c``), the
+        Gauss-Markov correlation time free (`jacobian`)."""
         trial = c.copy()
         trial[k] = value
         w = _whitener(self.weights_cov(names, trial, gm_tau))
-        xw = w @ self.design(names, gm_tau)
+        xw = w @ self.jacobian(names, trial, gm_tau)
         norm = np.linalg.norm(xw, axis=0)
         norm[norm == 0] = 1.0
         inv = np.linalg.pinv((xw / norm).T @ (xw / norm))
@@ -326,7 +352,7 @@ def _fit_wls(problem: _WlsProblem, unit: str | None, names: list[str], gauss_mar
         if name == "GM":
             lo_t, hi_t = problem.gm_tau_interval(active, _whitener(state.weights_cov), state.gm_tau, state.chi2)
             terms.append(Term("GM_tau", state.gm_tau, lo_t, hi_t, "s", rng,
-                              "interval where the profiled chi**2 rises by 1; GM_sigma's is conditional on it"))
+                              "interval where the profiled chi**2 rises by 1; the other intervals carry its error"))
     dof = tau.size - len(active) - (1 if "GM" in active else 0)
     if dof > 0:
         p = float(chi2_sf(state.chi2, dof))
