@@ -24,9 +24,9 @@ import numpy as np
 
 from . import units as _units
 from ._columns import as_columns, rate, units_of
-from ._threads import axis_workers, thread_map, with_single_blas_thread
+from ._threads import axis_workers, can_fork, cores, forked_map, thread_map, with_single_blas_thread
 from .accuracy import ConfidenceIntervals, confidence_intervals
-from .accuracy._covariance import kernel_builder, prefetch_kernel
+from .accuracy._covariance import kernel_tasks, prefetch_kernel
 from .avar import AllanResult, allan_variance, cluster_sizes, segmented_avar
 from .checks import check_column, check_gravity
 from .deviations import DeviationResult, hadamard_variance, modified_allan_variance
@@ -36,11 +36,12 @@ from .model import TERMS
 
 __all__ = ["SCHEMA_VERSION", "Characterization", "Finding", "characterize"]
 
-SCHEMA_VERSION = 3
+SCHEMA_VERSION = 4
 """Version of summary.json. Versions only add keys: 1 had no ``schema_version``; 2 adds it, ``imuavar_version``,
 ``findings``, ``skipped_axes``, ``rostopic`` and ``update_rate_hz``; 3 adds per axis ``window`` (the tau range
 fitted, what was left out or modelled and why, the misfit verdict: `imuavar.fit.FitWindow.as_dict`),
-``misfit``, and top-level ``spikes`` (per axis with spikes: count, first sample indices, whether excluded)."""
+``misfit``, and top-level ``spikes`` (per axis with spikes: count, first sample indices, whether excluded); 4 adds
+``window.n_start_factor`` (N's interval widening for the window start's bias, 1 if none)."""
 
 SENSORS: tuple[str, ...] = ("gyro", "accel")
 
@@ -167,8 +168,10 @@ class Characterization:
         frames = []
         for col in self.columns:
             if col in self.fits:
-                mark = "; ".join(x for x in (misfit_label(self.fits[col]), self._spike_label(col)) if x)
-                frames.append(self.fits[col].to_frame(units).assign(axis=col, fit=mark))
+                frame = self.fits[col].to_frame(units)
+                marks = ["; ".join(x for x in (misfit_label(self.fits[col], term), self._spike_label(col)) if x)
+                         for term in frame["term"]]
+                frames.append(frame.assign(axis=col, fit=marks))
             elif col in self.skipped:
                 note = f"axis not analysed: {self.skipped[col]}"
                 frames.append(pd.DataFrame([{"term": t, "value": math.nan, "low": math.nan, "high": math.nan,
@@ -256,7 +259,7 @@ class Characterization:
         """
         import matplotlib.pyplot as plt
 
-        from ._outdir import write_folder
+        from ._outdir import Staging, write_folder
         from .plotting import freeze_layout, savefig
         from .report import write_table
 
@@ -267,14 +270,24 @@ class Characterization:
                     write_table(table, stage.root, "noise_terms", formats=(fmt,))
             named = [(f"adev_{kind}", fig) for kind, fig in self.figures().items()]
             named += [(f"{self.deviation}_{kind}", fig) for kind, fig in self.deviation_figures().items()]
-            for name, fig in named:
-                try:
-                    layout = freeze_layout(fig)  # one layout for both formats, each written in its own stage file
-                    for fmt in ("png", "svg"):
-                        with stage.file(f"{name}.{fmt}"):
-                            savefig(fig, stage.root, name, formats=(fmt,), layout=layout)
-                finally:
+            files = [f"{name}.{fmt}" for name, _ in named for fmt in ("png", "svg")]
+
+            def render(item) -> None:
+                name, fig = item
+                scratch = Staging(stage.root, stage.target)  # its error messages; the names are kept below
+                layout = freeze_layout(fig)  # one layout for both formats, each written in its own stage file
+                for fmt in ("png", "svg"):
+                    with scratch.file(f"{name}.{fmt}"):
+                        savefig(fig, stage.root, name, formats=(fmt,), layout=layout)
+
+            try:  # drawing holds the GIL: the figures are drawn in processes side by side
+                forked_map(render, named, cores())
+            finally:
+                for _, fig in named:
                     plt.close(fig)
+            for name in files:
+                with stage.file(name):
+                    pass
             if self.kalibr_yaml is not None:
                 with stage.file("imu.yaml") as path:
                     path.write_text(self.kalibr_yaml, encoding="utf-8")
@@ -381,10 +394,11 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
     kernel_task = []
     if method == "wls" and len(segments) <= 1 and grid in ("log", "octave", "decade") and n_rows >= 5:
         # the fits' covariance kernel depends only on the grid, so it is built beside the first axes' checks and
-        # AVAR: as the axis threads' first task (a core to itself), or on its own thread beside a single one
+        # AVAR: as the axis threads' first task, its GIL-bound lag nodes in a forked process from now on (so
+        # that they do not stall the axis threads), or on its own thread beside a single one
         sizes = cluster_sizes(n_rows, grid, per_decade=per_decade)
         if workers > 1:
-            kernel_task = [kernel_builder(sizes, n_rows, fs)]
+            kernel_task = kernel_tasks(sizes, n_rows, fs, fork=can_fork())
         else:
             prefetch_kernel(sizes, n_rows, fs)
     if lazy:  # the spike search's running median and the spectral-line search need a column in memory
@@ -429,8 +443,13 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
         finally:
             bar.update(1)
 
-    tasks = kernel_task + [functools.partial(analyse, j) for j in range(len(cols))]
-    outcomes = thread_map(lambda task: task(), tasks, workers)[len(kernel_task):]
+    # with its lag nodes on the way from a forked process, the kernel's task comes after the first axes: the
+    # first fit to need it finishes it (and the task then finds it built); else it is the threads' first task
+    tasks = [functools.partial(analyse, j) for j in range(len(cols))]
+    at = workers if (kernel_task and can_fork()) else 0
+    tasks[at:at] = kernel_task
+    outcomes = [out for k, out in enumerate(thread_map(lambda task: task(), tasks, workers))
+                if not (kernel_task and k == at)]
     for col, ((finding, spike), _) in zip(cols, outcomes, strict=True):
         if spike is not None:
             spikes[col] = spike
@@ -519,15 +538,17 @@ def _readoff_check(col: str, fit: NoiseFit, readoff: NoiseFit, factor: float = 2
     return out
 
 
-def misfit_label(fit: NoiseFit) -> str:
+def misfit_label(fit: NoiseFit, term: str | None = None) -> str:
     """The mark a fit's rows carry in noise_terms.md/.csv: ``""`` when the model describes the curve, else
-    ``"MISFIT: not a result (intervals withheld)"`` or ``"MISFIT: intervals widened by the Birge ratio ..."``."""
+    ``"MISFIT: not a result (intervals withheld)"`` or ``"MISFIT: intervals widened by the Birge ratio ..."``;
+    the row of ``term`` says what was done to that term's interval (`imuavar.fit.FitWindow.intervals_of`: N's
+    may also be widened for the window start's bias)."""
     w = fit.window
     if w is None or not w.misfit:
         return ""
     if w.outside_band:
         return "MISFIT: not a result (intervals withheld)"
-    return f"MISFIT: intervals {w.intervals}"
+    return f"MISFIT: intervals {w.intervals if term is None else w.intervals_of(term)}"
 
 
 def _kalibr(fits: Mapping[str, NoiseFit], unit_of: Mapping[str, str], fs: float, rostopic: str | None
