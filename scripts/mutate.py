@@ -7,7 +7,9 @@ tests to run. A second run of the same module reuses mutmut's cached verdicts; `
 ``--rerun-survivors``) tests those mutants again after the tests changed, ``--fresh`` starts over.
 
 Usage: ``python scripts/mutate.py [MODULE ...] [--fresh] [--rerun-survivors] [--jobs 2]``; with no module, all of
-them; ``python scripts/mutate.py MODULE --files FILE ...`` mutates only those files against the module's tests.
+them; ``python scripts/mutate.py MODULE --files FILE ...`` mutates only those files against the module's tests;
+``--functions NAME ...`` (with ``--files`` or alone) tests only the mutants of those functions (e.g. the ones changed
+since the module's last run; ``_overlapping_sumsq``, ``_CovarianceKernel.build``, or a glob), in plain runs.
 Prints, per module, killed / total and the score, and writes ``build/mutate/<module>/survivors.txt`` (each
 survivor's diff). The survivors' explanations live in ``tests/MUTATION.md``.
 """
@@ -17,6 +19,7 @@ from __future__ import annotations
 import argparse
 import ast
 import difflib
+import fnmatch
 import json
 import os
 import re
@@ -62,20 +65,35 @@ def _toml_list(items: list[str]) -> str:
     return "[" + ", ".join(f'"{item}"' for item in items) + "]"
 
 
-def workdir(module: str, files: list[str] | None = None) -> Path:
+def workdir(module: str, files: list[str] | None = None, functions: list[str] | None = None) -> Path:
     """``build/mutate/<module>/``, or for a run of only some files ``build/mutate/<module>--<file stems>/`` (its
-    own mutmut cache: a narrower ``only_mutate`` in the module's folder would mix two runs' verdicts)."""
-    if not files:
-        return BUILD / module
-    return BUILD / (module + "--" + "-".join(Path(f).stem.lstrip("_") for f in files))
+    own mutmut cache: a narrower ``only_mutate`` in the module's folder would mix two runs' verdicts); a run of
+    only some functions adds ``@<function names>`` (its other mutants are marked skipped there)."""
+    name = module if not files else module + "--" + "-".join(Path(f).stem.lstrip("_") for f in files)
+    if functions:
+        name += "@" + "+".join(re.sub(r"[^A-Za-z0-9_.]", "_", f) for f in functions)
+    return BUILD / name
 
 
-def prepare(module: str, fresh: bool, only: list[str] | None = None) -> Path:
+def function_of(mutant: str) -> str:
+    """The function a mutant name belongs to, as written in the source: ``imuavar.avar.x__sumsq__mutmut_3`` ->
+    ``_sumsq``, ``imuavar.fit._wls.xǁ_WlsProblemǁse_at__mutmut_7`` -> ``_WlsProblem.se_at`` (mutmut's mangling)."""
+    mangled = mutant.rsplit("__mutmut_", 1)[0].rsplit(".", 1)[-1]
+    if mangled.startswith("x\u01c1"):
+        return mangled[2:].replace("\u01c1", ".")
+    return mangled[2:] if mangled.startswith("x_") else mangled
+
+
+def _selected(mutant: str, functions: list[str]) -> bool:
+    return not functions or any(fnmatch.fnmatchcase(function_of(mutant), f) for f in functions)
+
+
+def prepare(module: str, fresh: bool, only: list[str] | None = None, functions: list[str] | None = None) -> Path:
     """Lay out ``build/mutate/<module>/`` (sources, tests and a pyproject.toml with the module's mutmut section);
     with ``only``, the files to mutate instead of the module's (the module's test selection)."""
     files, selection = MODULES[module]
     files = list(only) if only else files
-    work = workdir(module, only)
+    work = workdir(module, only, functions)
     if fresh and work.exists():
         shutil.rmtree(work)
     work.mkdir(parents=True, exist_ok=True)
@@ -166,8 +184,38 @@ def reset_verdicts(work: Path, exit_codes: tuple[int, ...], only: tuple[str, ...
     return count
 
 
-def report(module: str, work: Path) -> tuple[int, int, list[str]]:
-    status = results(work)
+# mutmut's mutant generation alone (the first steps of `mutmut run`, mutmut 3.8.1), so that a run of some
+# functions can mark the others skipped before the plain run that tests the rest
+_GENERATE = """
+import os
+import mutmut.__main__ as m
+m.set_mutant_under_test("mutant_generation")
+os.makedirs("mutants", exist_ok=True)
+m.copy_src_dir(); m.copy_also_copy_files(); m.setup_source_paths(); m.store_lines_covered_by_tests()
+m.create_mutants(1)
+"""
+
+
+def skip_others(work: Path, functions: list[str]) -> tuple[int, int]:
+    """Mark every untested mutant outside ``functions`` skipped (mutmut's exit code 34), which a plain run leaves
+    alone; returns (mutants of the functions, mutants skipped). A plain run, not ``mutmut run NAME...``: the
+    named runs recorded survivors that their tests kill (tests/MUTATION.md, faults of the set-up)."""
+    subprocess.run([sys.executable, "-c", _GENERATE], cwd=work, check=True, capture_output=True, env=_plugin_env())
+    selected = skipped = 0
+    for meta in (work / "mutants" / "src").rglob("*.py.meta"):
+        data = json.loads(meta.read_text())
+        for name, code in data["exit_code_by_key"].items():
+            if _selected(name, functions):
+                selected += 1
+            elif code is None:
+                data["exit_code_by_key"][name] = 34
+                skipped += 1
+        meta.write_text(json.dumps(data, indent=4))
+    return selected, skipped
+
+
+def report(module: str, work: Path, functions: list[str] | None = None) -> tuple[int, int, list[str]]:
+    status = {name: s for name, s in results(work).items() if _selected(name, functions or [])}
     killed = sum(1 for s in status.values() if s in ("killed", "timeout"))
     survivors = sorted(name for name, s in status.items() if s not in ("killed", "timeout"))
     diffs = mutant_diffs(work)
@@ -176,7 +224,8 @@ def report(module: str, work: Path) -> tuple[int, int, list[str]]:
             out.write(f"{name}: {status[name]}\n" + "".join(f"    {line}\n" for line in diffs.get(name, [])))
     total = len(status)
     score = 100.0 * killed / total if total else float("nan")
-    print(f"{module}: {killed}/{total} killed ({score:.1f} %), {len(survivors)} not killed "
+    what = module + (f" ({', '.join(functions)})" if functions else "")
+    print(f"{what}: {killed}/{total} killed ({score:.1f} %), {len(survivors)} not killed "
           f"(list and diffs in {work.relative_to(REPO)}/survivors.txt)")
     for name in survivors:
         print(f"    {name}: {status[name]}")
@@ -204,6 +253,10 @@ def main(argv: list[str] | None = None) -> int:
                         help="mutate only these files (relative to the repository, e.g. the ones changed since the "
                              "module's last run) against the module's tests; one module only; its own folder "
                              "build/mutate/<module>--<stems>/")
+    parser.add_argument("--functions", nargs="+", default=[], metavar="NAME",
+                        help="test only the mutants of these functions (as in the source: _sumsq, "
+                             "_CovarianceKernel.build; globs allowed), the others marked skipped, in plain runs; "
+                             "its own folder build/mutate/<module>[--<stems>]@<names>/")
     args = parser.parse_args(argv)
     modules = args.modules or list(MODULES)
     unknown = [m for m in modules if m not in MODULES]
@@ -215,17 +268,25 @@ def main(argv: list[str] | None = None) -> int:
         missing = [f for f in args.files if not (REPO / f).is_file()]
         if missing:
             parser.error(f"no such file {missing[0]!r} (paths relative to {REPO})")
+    if args.functions and len(modules) != 1:
+        parser.error("--functions needs exactly one module")
     for module in modules:
-        work = workdir(module, args.files)
+        work = workdir(module, args.files, args.functions)
         if not args.report:
-            work = prepare(module, args.fresh, args.files)
+            work = prepare(module, args.fresh, args.files, args.functions)
+            if args.functions:
+                selected, skipped = skip_others(work, args.functions)
+                if not selected:
+                    parser.error(f"no mutant of {', '.join(args.functions)} in {module}'s files")
+                print(f"{module}: {selected} mutants of {', '.join(args.functions)}, {skipped} others skipped")
             if args.remap:
                 (work / "mutants" / "mutmut-stats.json").unlink(missing_ok=True)
             if args.retest_survivors and (work / "mutants").exists():
                 print(f"{module}: {reset_verdicts(work, (0, 33), tuple(args.only))} verdicts forgotten")
             names = list(args.rerun)
             if args.rerun_survivors and (work / "mutants").exists():
-                names += [n for n, s in results(work).items() if s not in ("killed", "timeout")]
+                names += [n for n, s in results(work).items()
+                          if s not in ("killed", "timeout", "skipped") and _selected(n, args.functions)]
             if args.rerun_survivors and not names:
                 print(f"{module}: no survivors to rerun")
             else:
@@ -235,7 +296,7 @@ def main(argv: list[str] | None = None) -> int:
                 if run.returncode != 0:
                     print(f"{module}: mutmut failed (exit {run.returncode}); see {work / 'mutmut.log'}")
                     return run.returncode
-        report(module, work)
+        report(module, work, args.functions)
     return 0
 
 
