@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import scipy.stats
 
-from imuavar import allan_variance, edf_greenhall, fit_noise
+from imuavar import allan_variance, edf_greenhall, fit_noise, noise_id
 from imuavar.avar import AllanResult, cluster_sizes, n_terms
 from imuavar.fit import (
     NoiseFit,
@@ -118,6 +118,20 @@ def test_diagonal_weights_are_the_chi_square_variance_of_each_point():
     fit = fit_noise(model_curve(n, fs, fs, N=N), covariance="diagonal", terms=("N",))
     edf = _edf_points(0, cluster_sizes(n, "octave"), n)
     assert fit.active == ("N",)
+    assert fit.coef_cov[0, 0] == pytest.approx(N**4 * 2 / edf.sum(), rel=1e-9, abs=0)
+
+
+def test_diagonal_weights_take_the_noise_type_identified_in_the_data():
+    # with y the EDF of each point is that of the noise type noise_id finds in the samples (fit_noise's y), not
+    # the fitted model's: a random walk's samples (alpha near -2) under a white-noise curve (alpha 0)
+    n, fs, N = 2**16, 100.0, 7e-3
+    y = np.cumsum(np.random.default_rng(3).standard_normal(n))
+    res = model_curve(n, fs, fs, N=N)
+    alpha = noise_id(y, res.m, fs).alpha
+    assert np.all(alpha < 0)  # the data's noise type is not the model's at any point
+    fit = fit_noise(res, y=y, covariance="diagonal", terms=("N",), tau_range=None)
+    edf = np.array([edf_greenhall(int(a), 2, int(mi), n + 1, overlapping=True, phase_model="sampled")
+                    for a, mi in zip(alpha, res.m, strict=True)])
     assert fit.coef_cov[0, 0] == pytest.approx(N**4 * 2 / edf.sum(), rel=1e-9, abs=0)
 
 
@@ -383,6 +397,17 @@ def test_gauss_markov_time_of_a_noise_free_curve_to_the_optimiser_tolerance():
     np.testing.assert_allclose(fit.model_avar, res.avar, rtol=2e-4)  # to the optimiser tolerance, as above
 
 
+@pytest.mark.parametrize("gm_tau", [0.015, 500.0])
+def test_gauss_markov_time_is_searched_from_the_first_tau_to_the_last(gm_tau):
+    # the profile's grid spans the curve's taus: a correlation time between the first two taus or between
+    # the last two is found as well, to the optimiser's 1e-4 in ln T
+    res = model_curve(2**18, 100.0, 100.0, N=2e-3, gm_sigma=0.02, gm_tau=gm_tau)
+    assert res.tau[0] < gm_tau < res.tau[1] or res.tau[-2] < gm_tau < res.tau[-1]
+    fit = fit_noise(res, terms=("N",), gauss_markov=True, tau_range=None)
+    assert fit.terms["GM_tau"].value == pytest.approx(gm_tau, rel=2e-4)
+    assert fit.terms["GM_sigma"].value == pytest.approx(0.02, rel=2e-4)
+
+
 def test_model_weights_with_flicker_are_the_estimators_long_range_covariance():
     # the flicker term's covariance reaches far in lag (the kernel's long-range sums): the fit's coefficient
     # covariance is the GLS one, (X' C**-1 X)**-1, with C the covariance of the AVAR estimates at the truth
@@ -414,6 +439,7 @@ def test_wls_on_the_whole_curve_drops_and_flags_terms_the_data_do_not_support():
         assert math.isnan(t.value) and t.low == 0.0 and 0 < t.high < math.inf
         assert t.note == ("dropped: the best non-negative fit puts it at 0 (the data do not support it); "
                           f"[low, high] = [0, 68 % upper bound {t.high:.4g}]")
+        assert all(math.isnan(x) for x in t.tau_range)  # a dropped term rests on no taus (Term.tau_range)
         notes.append(f"{name}: {t.note}")
     assert fit.notes == tuple(notes)
     # a rate random walk far below the others: kept but flagged at min_z = 0, dropped at min_z = 3
@@ -430,6 +456,12 @@ def test_wls_on_the_whole_curve_drops_and_flags_terms_the_data_do_not_support():
     assert dropped.active == ("N", "B") and math.isnan(k.value) and k.low == 0.0
     assert k.note == (f"dropped: not resolved, its squared coefficient is {z:.2f} standard errors from 0 (< min_z = "
                       f"3); [low, high] = [0, 68 % upper bound {k.high:.4g}]")
+    # one term at a time, down to two terms; the last term is never dropped by min_z (fit_noise's min_z)
+    res = model_curve(2**16, 100.0, 100.0, N=7e-3, K=3e-6)
+    two = fit_noise(res, tau_range=None, terms=("N", "K"), min_z=1e6)
+    assert two.active == ("N",) and math.isnan(two.K) and two.terms["K"].note.startswith("dropped: not resolved")
+    one = fit_noise(res, tau_range=None, terms=("N",), min_z=1e6)
+    assert one.active == ("N",) and not one.terms["N"].note.startswith("dropped")
 
 
 def test_wls_on_the_whole_curve_drops_an_unsupported_gauss_markov_term_with_its_time():
