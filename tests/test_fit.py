@@ -451,6 +451,7 @@ def test_wls_on_the_whole_curve_drops_and_flags_terms_the_data_do_not_support():
     z = (k.value**2) / math.sqrt(kept.coef_cov[2, 2])
     assert k.note == (f"contributes < 20 % of the AVAR at every tau; not resolved at 2 standard errors (squared "
                       f"coefficient {z:.2f} se from 0)")
+    assert kept.notes == (f"K: {k.note}",)
     dropped = fit_noise(res, tau_range=None, terms=("N", "B", "K"), min_z=3.0)
     k = dropped.terms["K"]
     assert dropped.active == ("N", "B") and math.isnan(k.value) and k.low == 0.0
@@ -469,6 +470,7 @@ def test_wls_on_the_whole_curve_drops_an_unsupported_gauss_markov_term_with_its_
     fit = fit_noise(res, tau_range=None, terms=("N", "B"), gauss_markov=True, unit="deg/s")
     sigma, t_c = fit.terms["GM_sigma"], fit.terms["GM_tau"]
     assert fit.active == ("N", "B") and fit.N == pytest.approx(7e-3, rel=1e-9)
+    assert (fit.terms["N"].unit, fit.terms["B"].unit) == ("deg/s/sqrt(Hz)", "deg/s")  # units.term_unit's examples
     assert math.isnan(sigma.value) and sigma.low == 0.0 and 0 < sigma.high < math.inf and sigma.unit == "deg/s"
     assert sigma.note == ("dropped: the best non-negative fit puts it at 0 (the data do not support it); "
                           f"[low, high] = [0, 68 % upper bound {sigma.high:.4g}]")
@@ -493,6 +495,18 @@ def test_wls_on_the_whole_curve_too_few_points_and_a_misfit():
     assert fit.dof == res.m.size - 2 and p < 1e-3
     assert fit.notes == (f"model misfit: chi2 = {fit.chi2:.1f} for {fit.dof} degrees of freedom (p = {p:.1e}); the "
                          "intervals assume the model is right and are not inflated",)
+    # the chi-squared test needs a degree of freedom: one is enough (three points, two terms), none has no test
+    # (three points: N, a Gauss-Markov term and its time), however large the chi-squared left
+    one = fit_noise(curve(res.avar[6:9] * np.array([1.0, 1.3, 1.0]), 2**16, 100.0, res.m[6:9]), tau_range=None,
+                    terms=("N", "B"))
+    p = scipy.stats.chi2.sf(one.chi2, 1)
+    assert one.active == ("N", "B") and one.dof == 1 and p < 1e-3
+    assert one.notes[-1] == (f"model misfit: chi2 = {one.chi2:.1f} for 1 degrees of freedom (p = {p:.1e}); the "
+                             "intervals assume the model is right and are not inflated")
+    gm = model_curve(2**16, 100.0, 100.0, N=7e-3, B=4e-3, gm_sigma=0.02, gm_tau=0.05)
+    none = fit_noise(curve(gm.avar[:3], 2**16, 100.0, gm.m[:3]), terms=("N",), gauss_markov=True, tau_range=None)
+    assert none.active == ("N", "GM") and none.dof == 0 and none.chi2 > 0
+    assert not any(note.startswith("model misfit") for note in none.notes)
 
 
 def test_wls_weights_of_white_noise_and_a_ramp_are_the_covariance_plus_the_ramps_random_walk_variance():
