@@ -397,7 +397,7 @@ def test_gauss_markov_time_of_a_noise_free_curve_to_the_optimiser_tolerance():
     np.testing.assert_allclose(fit.model_avar, res.avar, rtol=2e-4)  # to the optimiser tolerance, as above
 
 
-@pytest.mark.parametrize("gm_tau", [0.015, 500.0])
+@pytest.mark.parametrize("gm_tau", [0.011, 500.0])
 def test_gauss_markov_time_is_searched_from_the_first_tau_to_the_last(gm_tau):
     # the profile's grid spans the curve's taus: a correlation time between the first two taus or between
     # the last two is found as well, to the optimiser's 1e-4 in ln T
@@ -406,6 +406,34 @@ def test_gauss_markov_time_is_searched_from_the_first_tau_to_the_last(gm_tau):
     fit = fit_noise(res, terms=("N",), gauss_markov=True, tau_range=None)
     assert fit.terms["GM_tau"].value == pytest.approx(gm_tau, rel=2e-4)
     assert fit.terms["GM_sigma"].value == pytest.approx(0.02, rel=2e-4)
+
+
+@pytest.mark.parametrize("gm_tau", [0.05, 100.0])
+def test_gauss_markov_time_interval_is_where_the_profiled_chi2_rises_by_one(gm_tau):
+    # fit/_wls.py: each end of T's interval is where chi2(T), the generalised least squares of N**2 and
+    # sigma**2 at a fixed T with the fit's weights, exceeds its minimum by 1; recomputed here from avar_model and
+    # avar_covariance at the fitted model (its T at 16 per decade, GM_WEIGHT_STEPS_PER_DECADE), which the
+    # weights equal to their convergence, 1e-6. Ends far from T on a weak term: below tau[0] * e**3 for T =
+    # 0.05 s, above tau[-1] * e**-3 for T = 100 s
+    n, fs = 2**18, 100.0
+    sigma = {0.05: 5e-3, 100.0: 2e-3}[gm_tau]
+    res = model_curve(n, fs, fs, N=2e-3, gm_sigma=sigma, gm_tau=gm_tau)
+    fit = fit_noise(res, terms=("N",), gauss_markov=True, tau_range=None)
+    t_c, n_fit, s_fit = fit.terms["GM_tau"], fit.N, fit.terms["GM_sigma"].value
+    t_w = 10 ** (round(math.log10(t_c.value) * 16) / 16)
+    cov = avar_covariance(res.m, n, fs, N=n_fit, gm_sigma=s_fit, gm_tau=t_w)
+
+    def excess(t):
+        x = np.column_stack([avar_model(res.tau, fs=fs, N=1.0), avar_model(res.tau, fs=fs, gm_sigma=1.0, gm_tau=t)])
+        c = np.linalg.solve(x.T @ np.linalg.solve(cov, x), x.T @ np.linalg.solve(cov, res.avar))
+        r = res.avar - x @ c
+        assert np.all(c > 0)  # the non-negative fit is the unconstrained one
+        return float(r @ np.linalg.solve(cov, r)) - fit.chi2 - 1.0
+
+    assert t_c.low < gm_tau < t_c.high
+    assert excess(t_c.low) == pytest.approx(0.0, abs=1e-4) and excess(t_c.high) == pytest.approx(0.0, abs=1e-4)
+    assert all(excess(t) < 0 for t in np.geomspace(t_c.low, t_c.high, 12)[1:-1])
+    assert t_c.low < res.tau[0] * math.e**3 if gm_tau < 1 else t_c.high > res.tau[-1] * math.e**-3
 
 
 def test_model_weights_with_flicker_are_the_estimators_long_range_covariance():
