@@ -53,10 +53,11 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
              "--deselect", "tests/test_fit.py::test_multi_axis_container_and_frames"]),
     # the chi-squared and gamma tails the fits and intervals use (scipy.special in place of scipy.stats)
     "distributions": (["src/imuavar/_distributions.py"], ["tests/test_distributions.py"]),
-    # the automatic tau window (spectral lines, filter term, Gauss-Markov test, misfit rule)
+    # the automatic tau window (spectral lines, filter term, Gauss-Markov test, misfit rule, the stability step
+    # and the start's bias: test_window_stability.py)
     "fit_window": (["src/imuavar/fit/_window.py", "src/imuavar/fit/_auto.py"],
                    ["tests/test_tau_window.py", "tests/test_auto_fit.py", "tests/test_window_rule.py",
-                    "tests/test_fit.py",
+                    "tests/test_window_stability.py", "tests/test_fit.py",
                     "--deselect", "tests/test_fit.py::test_coefficients_never_negative_on_random_curves"]),
 }
 
