@@ -37,11 +37,13 @@ MODULES: dict[str, tuple[list[str], list[str]]] = {
     "units": (["src/imuavar/units.py"], ["tests/test_units.py"]),
     # the gap and step search behind the timeline lives in _envelope.py
     "timeline": (["src/imuavar/timeline.py", "src/imuavar/_envelope.py"], ["tests/test_timeline.py"]),
+    # test_fast_paths.py (5 s) checks the fast routes against their references: noise_id's detrending and
+    # lag-1 autocorrelation, the kernel's terms at once, the overlapping sums' blocks formed together
     "accuracy": (["src/imuavar/accuracy/*.py"], ["tests/test_accuracy.py", "tests/test_covariance_kernel.py",
-                                                 "tests/test_deviation_accuracy.py"]),
+                                                 "tests/test_deviation_accuracy.py", "tests/test_fast_paths.py"]),
     "allm": (["src/imuavar/_allm.py"], ["tests/test_allm.py", "tests/test_properties.py"]),
     "avar": (["src/imuavar/avar.py"], ["tests/test_avar.py", "tests/test_avar_segments.py",
-                                       "tests/test_properties.py"]),
+                                       "tests/test_properties.py", "tests/test_fast_paths.py"]),
     # the fit modules that hold formulas and decisions: the weights and the least squares, the slope read-off and
     # its regions, the minimum read-off; test_tau_window.py exercises the read-off regions on real-looking
     # curves. Left out, as each surviving mutant would run them: test_fit.py's 60 s random-curve sweep and its
