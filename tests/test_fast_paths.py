@@ -125,6 +125,21 @@ def test_noise_id_repeat_is_unaffected_by_mutation_and_sees_new_data():
     np.testing.assert_array_equal(noise_id(y, [1, 10, 100]).alpha, 0)
 
 
+@pytest.mark.parametrize("n", [3, 10, 1001])
+def test_detrending_and_lag1_autocorrelation_are_their_definitions(n):
+    # _detrended is the residual of np.polyfit(t, x, 1) (its docstring), _lag1_acf Riley & Greenhall's Eq. (2),
+    # the lag-1 autocorrelation about the mean, here of series whose mean (5) is as large as their spread and
+    # has a line on it. Sums of x**2 less n xbar**2 cancel (1 + 5**2) / 1 in 26: about 26 n roundings, < 1e-11
+    from imuavar.accuracy._noise_id import _detrended, _lag1_acf
+
+    rng = np.random.default_rng(n)
+    t = np.arange(n)
+    x = 5.0 + 0.01 * t + rng.standard_normal(n)
+    np.testing.assert_allclose(_detrended(x), x - np.polyval(np.polyfit(t, x, 1), t), rtol=0, atol=1e-12)
+    dev = x - x.mean()
+    assert _lag1_acf(x) == pytest.approx(float(dev[:-1] @ dev[1:]) / float(dev @ dev), rel=1e-11, abs=0)
+
+
 # ---------------------------------------------------------------------------------- AVAR covariance kernel
 def test_covariance_kernel_terms_at_once_equal_term_by_term():
     """`_unit_covariances` sums the same nine G(t) values as `_second_difference_cov`, merged and reordered.
