@@ -493,6 +493,16 @@ def test_wls_on_the_whole_curve_drops_and_flags_terms_the_data_do_not_support():
     assert one.active == ("N",) and not one.terms["N"].note.startswith("dropped")
 
 
+def test_min_z_drops_a_term_beside_a_gauss_markov_term_with_its_bound():
+    # the 68 % upper bound of a term min_z drops is that of the model with the Gauss-Markov term at its fitted
+    # correlation time: K, 0.00 standard errors from 0 here, dropped with a finite bound, N and GM kept
+    res = model_curve(2**16, 100.0, 100.0, N=7e-3, K=3e-6, gm_sigma=0.02, gm_tau=1.0)
+    fit = fit_noise(res, terms=("N", "K"), gauss_markov=True, tau_range=None, min_z=3.0)
+    k = fit.terms["K"]
+    assert fit.active == ("N", "GM") and math.isnan(k.value) and k.low == 0.0 and 0 < k.high < math.inf
+    assert k.note.startswith("dropped: not resolved") and k.note.endswith(f"68 % upper bound {k.high:.4g}]")
+
+
 def test_wls_on_the_whole_curve_drops_an_unsupported_gauss_markov_term_with_its_time():
     res = model_curve(2**16, 100.0, 100.0, N=7e-3, B=4e-3)
     fit = fit_noise(res, tau_range=None, terms=("N", "B"), gauss_markov=True, unit="deg/s")
