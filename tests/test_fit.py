@@ -135,6 +135,26 @@ def test_diagonal_weights_take_the_noise_type_identified_in_the_data():
     assert fit.coef_cov[0, 0] == pytest.approx(N**4 * 2 / edf.sum(), rel=1e-9, abs=0)
 
 
+def test_diagonal_weights_of_a_gauss_markov_term_take_its_type_on_either_side_of_its_time():
+    # with covariance="diagonal" each point's EDF is that of the dominant term's noise type; a Gauss-Markov
+    # term is a random walk (alpha -2) below its correlation time and white (0) above it (model.dominant_alpha).
+    # The coefficient covariance at the fitted time is (X' W X)**-1, W = edf / (2 avar**2), to the weights'
+    # convergence (1e-6)
+    n, fs, N, sigma, t_c = 2**16, 100.0, 7e-3, 0.02, 1.0
+    res = model_curve(n, fs, fs, N=N, gm_sigma=sigma, gm_tau=t_c)
+    fit = fit_noise(res, terms=("N",), gauss_markov=True, covariance="diagonal", tau_range=None)
+    t_fit = fit.terms["GM_tau"].value
+    assert fit.active == ("N", "GM") and t_fit == pytest.approx(t_c, rel=2e-4)
+    x = np.column_stack([avar_model(res.tau, fs=fs, N=1.0), avar_model(res.tau, fs=fs, gm_sigma=1.0, gm_tau=t_fit)])
+    gm_rules = x[:, 1] * fit.terms["GM_sigma"].value ** 2 > x[:, 0] * fit.N**2
+    alpha = np.where(gm_rules, np.where(res.tau > t_fit, 0, -2), 0)
+    assert np.any(gm_rules & (res.tau < t_fit))  # the premise: a random-walk point
+    edf = np.array([edf_greenhall(int(a), 2, int(mi), n + 1, overlapping=True, phase_model="sampled")
+                    for a, mi in zip(alpha, res.m, strict=True)])
+    w = edf / (2.0 * res.avar**2)
+    np.testing.assert_allclose(fit.coef_cov, np.linalg.inv(x.T @ (w[:, None] * x)), rtol=1e-5, atol=0)
+
+
 def test_model_weights_are_the_estimators_covariance():
     n, fs, N = 2**16, 100.0, 7e-3
     res = model_curve(n, fs, fs, N=N)
