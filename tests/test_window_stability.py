@@ -126,3 +126,19 @@ def test_fit_real_joins_the_start_bias_to_n_alone(grid, monkeypatch):
     assert any("N's 68 % interval widened" in msg for _, msg in real.findings)
     # and the window says so wherever its intervals are reported (summary.json, noise_terms, imu.yaml)
     assert real.fit.window.intervals == f"N's widened by {factor:.3g} for the start's bias"
+
+
+def test_start_bias_factor_joins_the_bias_to_the_variance_of_n_squared():
+    """``sqrt(1 + bias_var / var(N**2))`` with var(N**2) the final fit's; 1 where there is nothing to join: no
+    positive estimate (0, negative, NaN), N not fitted, or no variance of N**2 to scale."""
+    from types import SimpleNamespace
+
+    from imuavar.fit._auto import _start_bias_factor
+
+    fit = SimpleNamespace(coef_cov=np.diag([4.0, 2.0, 9.0]))
+    active = ["Q", "N", "B"]
+    assert _start_bias_factor(6.0, fit, active) == pytest.approx(2.0, rel=1e-15)  # sqrt(1 + 6 / 2)
+    for bias_var in (0.0, -1.0, math.nan):
+        assert _start_bias_factor(bias_var, fit, active) == 1.0
+    assert _start_bias_factor(6.0, fit, ["Q", "B", "K"]) == 1.0
+    assert _start_bias_factor(6.0, SimpleNamespace(coef_cov=np.diag([4.0, 0.0, 9.0])), active) == 1.0
