@@ -142,3 +142,28 @@ def test_start_bias_factor_joins_the_bias_to_the_variance_of_n_squared():
         assert _start_bias_factor(bias_var, fit, active) == 1.0
     assert _start_bias_factor(6.0, fit, ["Q", "B", "K"]) == 1.0
     assert _start_bias_factor(6.0, SimpleNamespace(coef_cov=np.diag([4.0, 0.0, 9.0])), active) == 1.0
+
+
+@pytest.mark.parametrize(("misfit", "outside", "birge", "factor", "intervals"), [
+    (False, False, 1.0, 1.0, "as fitted"),
+    (False, False, 1.0, 1.2345, "N's widened by 1.23 for the start's bias"),
+    (True, False, 1.76, 1.0, "widened by the Birge ratio 1.76"),
+    (True, False, 0.8, 1.0, "widened by the Birge ratio 1"),  # a band run with chi2 below dof: never narrowed
+    (True, False, 1.76, 1.2345, "widened by the Birge ratio 1.76; N's widened by 1.23 for the start's bias"),
+    (True, True, 1.76, 1.2345, "withheld"),
+])
+def test_fit_window_says_what_the_misfit_and_the_start_did_to_the_intervals(misfit, outside, birge, factor,
+                                                                            intervals):
+    """`FitWindow.intervals`: "as fitted", the Birge ratio's widening (at least 1), N's widening for the start's
+    bias alone or after it, and "withheld" when the model leaves the band, whatever the start."""
+    from types import SimpleNamespace
+
+    from imuavar.fit._auto import _fit_window
+
+    tau = np.geomspace(0.01, 100.0, 9)
+    window = _window.WindowChoice(0, tau.size - 1, float(tau[0]), float(tau[-1]), 3.0, 7, 1.0, np.zeros(1))
+    report = _window.MisfitReport(birge**2 * 7, 7, 1e-4 if misfit else 0.5, birge, (1.0,) if outside else (),
+                                  misfit, outside)
+    fw = _fit_window(window, tau, SimpleNamespace(features=()), 0.0, report, True, [], factor)
+    assert fw.intervals == intervals
+    assert (fw.misfit, fw.outside_band, fw.birge, fw.left_out, fw.modelled) == (misfit, outside, birge, (), ())
