@@ -167,3 +167,13 @@ def test_fit_window_says_what_the_misfit_and_the_start_did_to_the_intervals(misf
     fw = _fit_window(window, tau, SimpleNamespace(features=()), 0.0, report, True, [], factor)
     assert fw.intervals == intervals
     assert (fw.misfit, fw.outside_band, fw.birge, fw.left_out, fw.modelled) == (misfit, outside, birge, (), ())
+
+
+def test_no_start_bias_estimate_without_a_later_start_or_without_n(grid):
+    """`_stabilise`'s bias_var is 0 when there is no later start within ``a_limit`` or the fit has no N."""
+    avar = RESONANCE.avar(grid.tau, FS, N_SAMPLES)
+    plain = _window.choose_window(grid, avar, stabilise=False)
+    curve = _window.make_curve(grid, avar)
+    assert _window._stabilise(curve, plain.first, plain.last, False, plain.first)[3] == 0.0
+    without_n = _window.make_curve(grid, avar, names=("Q", "B", "K", "R"))
+    assert _window._stabilise(without_n, plain.first, plain.last, False, plain.last)[3] == 0.0
