@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import scipy.stats
 
-from imuavar import allan_variance, edf_greenhall, fit_noise
+from imuavar import allan_variance, edf_greenhall, fit_noise, noise_id
 from imuavar.avar import AllanResult, cluster_sizes, n_terms
 from imuavar.fit import (
     NoiseFit,
@@ -119,6 +119,40 @@ def test_diagonal_weights_are_the_chi_square_variance_of_each_point():
     edf = _edf_points(0, cluster_sizes(n, "octave"), n)
     assert fit.active == ("N",)
     assert fit.coef_cov[0, 0] == pytest.approx(N**4 * 2 / edf.sum(), rel=1e-9, abs=0)
+
+
+def test_diagonal_weights_take_the_noise_type_identified_in_the_data():
+    # with y the EDF of each point is that of the noise type noise_id finds in the samples (fit_noise's y), not
+    # the fitted model's: a random walk's samples (alpha near -2) under a white-noise curve (alpha 0)
+    n, fs, N = 2**16, 100.0, 7e-3
+    y = np.cumsum(np.random.default_rng(3).standard_normal(n))
+    res = model_curve(n, fs, fs, N=N)
+    alpha = noise_id(y, res.m, fs).alpha
+    assert np.all(alpha < 0)  # the data's noise type is not the model's at any point
+    fit = fit_noise(res, y=y, covariance="diagonal", terms=("N",), tau_range=None)
+    edf = np.array([edf_greenhall(int(a), 2, int(mi), n + 1, overlapping=True, phase_model="sampled")
+                    for a, mi in zip(alpha, res.m, strict=True)])
+    assert fit.coef_cov[0, 0] == pytest.approx(N**4 * 2 / edf.sum(), rel=1e-9, abs=0)
+
+
+def test_diagonal_weights_of_a_gauss_markov_term_take_its_type_on_either_side_of_its_time():
+    # with covariance="diagonal" each point's EDF is that of the dominant term's noise type; a Gauss-Markov
+    # term is a random walk (alpha -2) below its correlation time and white (0) above it (model.dominant_alpha).
+    # The coefficient covariance at the fitted time is (X' W X)**-1, W = edf / (2 avar**2), to the weights'
+    # convergence (1e-6)
+    n, fs, N, sigma, t_c = 2**16, 100.0, 7e-3, 0.02, 1.0
+    res = model_curve(n, fs, fs, N=N, gm_sigma=sigma, gm_tau=t_c)
+    fit = fit_noise(res, terms=("N",), gauss_markov=True, covariance="diagonal", tau_range=None)
+    t_fit = fit.terms["GM_tau"].value
+    assert fit.active == ("N", "GM") and t_fit == pytest.approx(t_c, rel=2e-4)
+    x = np.column_stack([avar_model(res.tau, fs=fs, N=1.0), avar_model(res.tau, fs=fs, gm_sigma=1.0, gm_tau=t_fit)])
+    gm_rules = x[:, 1] * fit.terms["GM_sigma"].value ** 2 > x[:, 0] * fit.N**2
+    alpha = np.where(gm_rules, np.where(res.tau > t_fit, 0, -2), 0)
+    assert np.any(gm_rules & (res.tau < t_fit))  # the premise: a random-walk point
+    edf = np.array([edf_greenhall(int(a), 2, int(mi), n + 1, overlapping=True, phase_model="sampled")
+                    for a, mi in zip(alpha, res.m, strict=True)])
+    w = edf / (2.0 * res.avar**2)
+    np.testing.assert_allclose(fit.coef_cov, np.linalg.inv(x.T @ (w[:, None] * x)), rtol=1e-5, atol=0)
 
 
 def test_model_weights_are_the_estimators_covariance():
@@ -383,6 +417,45 @@ def test_gauss_markov_time_of_a_noise_free_curve_to_the_optimiser_tolerance():
     np.testing.assert_allclose(fit.model_avar, res.avar, rtol=2e-4)  # to the optimiser tolerance, as above
 
 
+@pytest.mark.parametrize("gm_tau", [0.011, 500.0])
+def test_gauss_markov_time_is_searched_from_the_first_tau_to_the_last(gm_tau):
+    # the profile's grid spans the curve's taus: a correlation time between the first two taus or between
+    # the last two is found as well, to the optimiser's 1e-4 in ln T
+    res = model_curve(2**18, 100.0, 100.0, N=2e-3, gm_sigma=0.02, gm_tau=gm_tau)
+    assert res.tau[0] < gm_tau < res.tau[1] or res.tau[-2] < gm_tau < res.tau[-1]
+    fit = fit_noise(res, terms=("N",), gauss_markov=True, tau_range=None)
+    assert fit.terms["GM_tau"].value == pytest.approx(gm_tau, rel=2e-4)
+    assert fit.terms["GM_sigma"].value == pytest.approx(0.02, rel=2e-4)
+
+
+@pytest.mark.parametrize("gm_tau", [0.05, 100.0])
+def test_gauss_markov_time_interval_is_where_the_profiled_chi2_rises_by_one(gm_tau):
+    # fit/_wls.py: each end of T's interval is where chi2(T), the generalised least squares of N**2 and
+    # sigma**2 at a fixed T with the fit's weights, exceeds its minimum by 1; recomputed here from avar_model and
+    # avar_covariance at the fitted model (its T at 16 per decade, GM_WEIGHT_STEPS_PER_DECADE), which the
+    # weights equal to their convergence, 1e-6. Ends far from T on a weak term: below tau[0] * e**3 for T =
+    # 0.05 s, above tau[-1] * e**-3 for T = 100 s
+    n, fs = 2**18, 100.0
+    sigma = {0.05: 5e-3, 100.0: 2e-3}[gm_tau]
+    res = model_curve(n, fs, fs, N=2e-3, gm_sigma=sigma, gm_tau=gm_tau)
+    fit = fit_noise(res, terms=("N",), gauss_markov=True, tau_range=None)
+    t_c, n_fit, s_fit = fit.terms["GM_tau"], fit.N, fit.terms["GM_sigma"].value
+    t_w = 10 ** (round(math.log10(t_c.value) * 16) / 16)
+    cov = avar_covariance(res.m, n, fs, N=n_fit, gm_sigma=s_fit, gm_tau=t_w)
+
+    def excess(t):
+        x = np.column_stack([avar_model(res.tau, fs=fs, N=1.0), avar_model(res.tau, fs=fs, gm_sigma=1.0, gm_tau=t)])
+        c = np.linalg.solve(x.T @ np.linalg.solve(cov, x), x.T @ np.linalg.solve(cov, res.avar))
+        r = res.avar - x @ c
+        assert np.all(c > 0)  # the non-negative fit is the unconstrained one
+        return float(r @ np.linalg.solve(cov, r)) - fit.chi2 - 1.0
+
+    assert t_c.low < gm_tau < t_c.high
+    assert excess(t_c.low) == pytest.approx(0.0, abs=1e-4) and excess(t_c.high) == pytest.approx(0.0, abs=1e-4)
+    assert all(excess(t) < 0 for t in np.geomspace(t_c.low, t_c.high, 12)[1:-1])
+    assert t_c.low < res.tau[0] * math.e**3 if gm_tau < 1 else t_c.high > res.tau[-1] * math.e**-3
+
+
 def test_model_weights_with_flicker_are_the_estimators_long_range_covariance():
     # the flicker term's covariance reaches far in lag (the kernel's long-range sums): the fit's coefficient
     # covariance is the GLS one, (X' C**-1 X)**-1, with C the covariance of the AVAR estimates at the truth
@@ -414,6 +487,7 @@ def test_wls_on_the_whole_curve_drops_and_flags_terms_the_data_do_not_support():
         assert math.isnan(t.value) and t.low == 0.0 and 0 < t.high < math.inf
         assert t.note == ("dropped: the best non-negative fit puts it at 0 (the data do not support it); "
                           f"[low, high] = [0, 68 % upper bound {t.high:.4g}]")
+        assert all(math.isnan(x) for x in t.tau_range)  # a dropped term rests on no taus (Term.tau_range)
         notes.append(f"{name}: {t.note}")
     assert fit.notes == tuple(notes)
     # a rate random walk far below the others: kept but flagged at min_z = 0, dropped at min_z = 3
@@ -425,11 +499,28 @@ def test_wls_on_the_whole_curve_drops_and_flags_terms_the_data_do_not_support():
     z = (k.value**2) / math.sqrt(kept.coef_cov[2, 2])
     assert k.note == (f"contributes < 20 % of the AVAR at every tau; not resolved at 2 standard errors (squared "
                       f"coefficient {z:.2f} se from 0)")
+    assert kept.notes == (f"K: {k.note}",)
     dropped = fit_noise(res, tau_range=None, terms=("N", "B", "K"), min_z=3.0)
     k = dropped.terms["K"]
     assert dropped.active == ("N", "B") and math.isnan(k.value) and k.low == 0.0
     assert k.note == (f"dropped: not resolved, its squared coefficient is {z:.2f} standard errors from 0 (< min_z = "
                       f"3); [low, high] = [0, 68 % upper bound {k.high:.4g}]")
+    # one term at a time, down to two terms; the last term is never dropped by min_z (fit_noise's min_z)
+    res = model_curve(2**16, 100.0, 100.0, N=7e-3, K=3e-6)
+    two = fit_noise(res, tau_range=None, terms=("N", "K"), min_z=1e6)
+    assert two.active == ("N",) and math.isnan(two.K) and two.terms["K"].note.startswith("dropped: not resolved")
+    one = fit_noise(res, tau_range=None, terms=("N",), min_z=1e6)
+    assert one.active == ("N",) and not one.terms["N"].note.startswith("dropped")
+
+
+def test_min_z_drops_a_term_beside_a_gauss_markov_term_with_its_bound():
+    # the 68 % upper bound of a term min_z drops is that of the model with the Gauss-Markov term at its fitted
+    # correlation time: K, 0.00 standard errors from 0 here, dropped with a finite bound, N and GM kept
+    res = model_curve(2**16, 100.0, 100.0, N=7e-3, K=3e-6, gm_sigma=0.02, gm_tau=1.0)
+    fit = fit_noise(res, terms=("N", "K"), gauss_markov=True, tau_range=None, min_z=3.0)
+    k = fit.terms["K"]
+    assert fit.active == ("N", "GM") and math.isnan(k.value) and k.low == 0.0 and 0 < k.high < math.inf
+    assert k.note.startswith("dropped: not resolved") and k.note.endswith(f"68 % upper bound {k.high:.4g}]")
 
 
 def test_wls_on_the_whole_curve_drops_an_unsupported_gauss_markov_term_with_its_time():
@@ -437,6 +528,7 @@ def test_wls_on_the_whole_curve_drops_an_unsupported_gauss_markov_term_with_its_
     fit = fit_noise(res, tau_range=None, terms=("N", "B"), gauss_markov=True, unit="deg/s")
     sigma, t_c = fit.terms["GM_sigma"], fit.terms["GM_tau"]
     assert fit.active == ("N", "B") and fit.N == pytest.approx(7e-3, rel=1e-9)
+    assert (fit.terms["N"].unit, fit.terms["B"].unit) == ("deg/s/sqrt(Hz)", "deg/s")  # units.term_unit's examples
     assert math.isnan(sigma.value) and sigma.low == 0.0 and 0 < sigma.high < math.inf and sigma.unit == "deg/s"
     assert sigma.note == ("dropped: the best non-negative fit puts it at 0 (the data do not support it); "
                           f"[low, high] = [0, 68 % upper bound {sigma.high:.4g}]")
@@ -461,6 +553,18 @@ def test_wls_on_the_whole_curve_too_few_points_and_a_misfit():
     assert fit.dof == res.m.size - 2 and p < 1e-3
     assert fit.notes == (f"model misfit: chi2 = {fit.chi2:.1f} for {fit.dof} degrees of freedom (p = {p:.1e}); the "
                          "intervals assume the model is right and are not inflated",)
+    # the chi-squared test needs a degree of freedom: one is enough (three points, two terms), none has no test
+    # (three points: N, a Gauss-Markov term and its time), however large the chi-squared left
+    one = fit_noise(curve(res.avar[6:9] * np.array([1.0, 1.3, 1.0]), 2**16, 100.0, res.m[6:9]), tau_range=None,
+                    terms=("N", "B"))
+    p = scipy.stats.chi2.sf(one.chi2, 1)
+    assert one.active == ("N", "B") and one.dof == 1 and p < 1e-3
+    assert one.notes[-1] == (f"model misfit: chi2 = {one.chi2:.1f} for 1 degrees of freedom (p = {p:.1e}); the "
+                             "intervals assume the model is right and are not inflated")
+    gm = model_curve(2**16, 100.0, 100.0, N=7e-3, B=4e-3, gm_sigma=0.02, gm_tau=0.05)
+    none = fit_noise(curve(gm.avar[:3], 2**16, 100.0, gm.m[:3]), terms=("N",), gauss_markov=True, tau_range=None)
+    assert none.active == ("N", "GM") and none.dof == 0 and none.chi2 > 0
+    assert not any(note.startswith("model misfit") for note in none.notes)
 
 
 def test_wls_weights_of_white_noise_and_a_ramp_are_the_covariance_plus_the_ramps_random_walk_variance():

@@ -167,3 +167,54 @@ def test_each_row_of_a_misfit_says_what_was_done_to_its_own_interval():
     assert label(fitted, "N") == "" and _misfit_legend(fitted) == ""
     assert fitted.intervals_of("N") == "N's widened by 2 for the start's bias" and fitted.intervals_of("K") == (
         "as fitted")
+
+
+def test_start_bias_factor_joins_the_bias_to_the_variance_of_n_squared():
+    """``sqrt(1 + bias_var / var(N**2))`` with var(N**2) the final fit's; 1 where there is nothing to join: no
+    positive estimate (0, negative, NaN), N not fitted, or no variance of N**2 to scale."""
+    from types import SimpleNamespace
+
+    from imuavar.fit._auto import _start_bias_factor
+
+    fit = SimpleNamespace(coef_cov=np.diag([4.0, 2.0, 9.0]))
+    active = ["Q", "N", "B"]
+    assert _start_bias_factor(6.0, fit, active) == pytest.approx(2.0, rel=1e-15)  # sqrt(1 + 6 / 2)
+    for bias_var in (0.0, -1.0, math.nan):
+        assert _start_bias_factor(bias_var, fit, active) == 1.0
+    assert _start_bias_factor(6.0, fit, ["Q", "B", "K"]) == 1.0
+    assert _start_bias_factor(6.0, SimpleNamespace(coef_cov=np.diag([4.0, 0.0, 9.0])), active) == 1.0
+
+
+@pytest.mark.parametrize(("misfit", "outside", "birge", "factor", "intervals"), [
+    (False, False, 1.0, 1.0, "as fitted"),
+    (False, False, 1.0, 1.2345, "N's widened by 1.23 for the start's bias"),
+    (True, False, 1.76, 1.0, "widened by the Birge ratio 1.76"),
+    (True, False, 0.8, 1.0, "widened by the Birge ratio 1"),  # a band run with chi2 below dof: never narrowed
+    (True, False, 1.76, 1.2345, "widened by the Birge ratio 1.76; N's widened by 1.23 for the start's bias"),
+    (True, True, 1.76, 1.2345, "withheld"),
+])
+def test_fit_window_says_what_the_misfit_and_the_start_did_to_the_intervals(misfit, outside, birge, factor,
+                                                                            intervals):
+    """`FitWindow.intervals`: "as fitted", the Birge ratio's widening (at least 1), N's widening for the start's
+    bias alone or after it, and "withheld" when the model leaves the band, whatever the start."""
+    from types import SimpleNamespace
+
+    from imuavar.fit._auto import _fit_window
+
+    tau = np.geomspace(0.01, 100.0, 9)
+    window = _window.WindowChoice(0, tau.size - 1, float(tau[0]), float(tau[-1]), 3.0, 7, 1.0, np.zeros(1))
+    report = _window.MisfitReport(birge**2 * 7, 7, 1e-4 if misfit else 0.5, birge, (1.0,) if outside else (),
+                                  misfit, outside)
+    fw = _fit_window(window, tau, SimpleNamespace(features=()), 0.0, report, True, [], factor)
+    assert fw.intervals == intervals
+    assert (fw.misfit, fw.outside_band, fw.birge, fw.left_out, fw.modelled) == (misfit, outside, birge, (), ())
+
+
+def test_no_start_bias_estimate_without_a_later_start_or_without_n(grid):
+    """`_stabilise`'s bias_var is 0 when there is no later start within ``a_limit`` or the fit has no N."""
+    avar = RESONANCE.avar(grid.tau, FS, N_SAMPLES)
+    plain = _window.choose_window(grid, avar, stabilise=False)
+    curve = _window.make_curve(grid, avar)
+    assert _window._stabilise(curve, plain.first, plain.last, False, plain.first)[3] == 0.0
+    without_n = _window.make_curve(grid, avar, names=("Q", "B", "K", "R"))
+    assert _window._stabilise(without_n, plain.first, plain.last, False, plain.last)[3] == 0.0
