@@ -450,8 +450,8 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
     at = workers if forked else 0
     tasks[at:at] = kernel_task
     try:
-        outcomes = [out for k, out in enumerate(thread_map(lambda task: task(), tasks, workers))
-                    if not (kernel_task and k == at)]
+        outcomes = thread_map(lambda task: task(), tasks, workers)
+        del outcomes[at:at + len(kernel_task)]
     finally:
         for task in kernel_task:  # never run (an interrupt, a failed axis): its forked build is stopped
             task.cancel()

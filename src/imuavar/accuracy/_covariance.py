@@ -325,9 +325,7 @@ class _KernelCache:
             return
         if build.forked is not None:
             build.forked.cancel()
-        with self._lock:
-            if self._building.get(build.key) is build:
-                del self._building[build.key]
+        self._finish(build, None)
         build.done.set()
 
     def tasks(self, key: tuple, fork: bool = False) -> list[Callable[[], None]]:
@@ -371,8 +369,10 @@ class _KernelCache:
                 build.done.wait()  # then found in the cache, or (a failed build) built here, which reports it
 
     def _finish(self, build: _Build, kernel: _CovarianceKernel | None) -> None:
+        """``build`` is over: no longer pending, and its kernel (if any) cached."""
         with self._lock:
-            self._building.pop(build.key, None)
+            if self._building.get(build.key) is build:
+                del self._building[build.key]
             if kernel is not None:
                 self.misses += 1
                 self._kernels[build.key] = kernel

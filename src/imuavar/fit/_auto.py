@@ -28,7 +28,7 @@ from ..signatures import FilterSignature, SpectralFeatures, filter_signature, sp
 from . import _window as _tau_window
 from ._curve import _edf, alpha_from_model
 from ._results import FitWindow, NoiseFit, Term, interval_note
-from ._wls import _RESOLVED_Z, _whitener
+from ._wls import _RESOLVED_Z, GM_TAU_NOTE, _whitener
 
 FEATURE_SHARE = 0.01   # features whose AVAR reaches 1 % of the curve at some tau are taken out
 
@@ -115,7 +115,7 @@ def _final_fit(curve: _tau_window._Curve, first: int, last: int, gm: bool, unit:
         terms.append(Term(label, math.sqrt(c[k]), math.sqrt(lo2), math.sqrt(hi2), t_unit, rng, note))
         if name == "GM":
             lo_t, hi_t = prob.gm_tau_interval(active, _whitener(state.weights_cov), gm_tau, state.chi2)
-            note = "interval where the profiled chi**2 rises by 1; the other intervals carry its error"
+            note = GM_TAU_NOTE
             if math.isnan(lo_t) or math.isnan(hi_t):
                 sides = [side for side, bound in (("lower", lo_t), ("upper", hi_t)) if math.isnan(bound)]
                 note += f"; it never does on the {' and '.join(sides)} side{'s' * (len(sides) > 1)}: unbounded there"

@@ -38,6 +38,9 @@ _RESOLVED_Z = 2.0     # a kept term this few standard errors from 0 is flagged "
 GM_WEIGHT_STEPS_PER_DECADE = 16
 
 
+#: What the Gauss-Markov correlation time's interval is (its Term's note, in either fit's terms)
+GM_TAU_NOTE = "interval where the profiled chi**2 rises by 1; the other intervals carry its error"
+
 #: Step in log T of the central difference for the model's derivative in the Gauss-Markov correlation time: the
 #: columns are smooth in log T, so the difference's truncation (step**2) and round-off (1e-16 / step) are both
 #: far below the 1e-6 to which the intervals are solved.
@@ -351,8 +354,7 @@ def _fit_wls(problem: _WlsProblem, unit: str | None, names: list[str], gauss_mar
             notes.append(f"{label}: {'; '.join(caveats)}")
         if name == "GM":
             lo_t, hi_t = problem.gm_tau_interval(active, _whitener(state.weights_cov), state.gm_tau, state.chi2)
-            terms.append(Term("GM_tau", state.gm_tau, lo_t, hi_t, "s", rng,
-                              "interval where the profiled chi**2 rises by 1; the other intervals carry its error"))
+            terms.append(Term("GM_tau", state.gm_tau, lo_t, hi_t, "s", rng, GM_TAU_NOTE))
     dof = tau.size - len(active) - (1 if "GM" in active else 0)
     if dof > 0:
         p = float(chi2_sf(state.chi2, dof))
