@@ -142,10 +142,23 @@ def test_accelerometers_in_g_read_as_m_s2_are_a_warning(sim):
                 if "1 g" in f.message]
 
 
-def test_axes_side_by_side_give_what_one_at_a_time_gives(sim, monkeypatch):
-    """Threads over the axes (`imuavar._threads.thread_map`) change neither a value nor the findings' order."""
+@pytest.mark.parametrize("side_by_side", ["threads", "processes"])
+def test_axes_side_by_side_give_what_one_at_a_time_gives(sim, monkeypatch, side_by_side):
+    """Threads over the axes (`imuavar._threads.thread_map`) or forked processes (`imuavar._axes.run_axes`,
+    the kernel received from its own process) change neither a value nor the findings' order."""
+    import sys
+
+    import imuavar._axes as axes
+    import imuavar._threads as threads
     import imuavar.characterization as characterization
 
+    if side_by_side == "processes" and not sys.platform.startswith("linux"):
+        pytest.skip("the axes fork on Linux only")
+    forks = side_by_side == "processes"  # (whatever threads this test process has: their rule is tested apart)
+    for module in (axes, threads, characterization):
+        monkeypatch.setattr(module, "can_fork", lambda: forks)
+    mapped = []
+    monkeypatch.setattr(axes, "forked_map", lambda *a: mapped.append(a[2]) or threads.forked_map(*a))
     data = sim.data.copy()
     data[:, 4] = 0.0  # a dead gy: its finding must stay in its column's place
     data[77, 1] += 40.0  # a spike in ay
@@ -155,6 +168,7 @@ def test_axes_side_by_side_give_what_one_at_a_time_gives(sim, monkeypatch):
         runs[workers] = characterize(data, sim.fs, columns=sim.columns).summary()
     assert json.dumps(runs[3], sort_keys=True) == json.dumps(runs[1], sort_keys=True)  # NaN as text: equal
     assert "gy" in runs[1]["skipped_axes"] and "ay" in runs[1]["spikes"]
+    assert mapped == ([3] if forks else [])
 
 
 def test_axis_workers_keep_long_logs_on_one_thread(monkeypatch):

@@ -197,30 +197,33 @@ def test_kernel_quadrature_on_a_long_record_equals_the_lattice_sum(terms, rtol):
 
 
 @pytest.mark.parametrize("workers", [1, 2])
-def test_the_prefetched_kernel_is_the_one_the_fit_uses(monkeypatch, workers):
-    """characterize builds the kernel of its grid before the fits need it: with axis threads in a forked
-    process (where one can be forked) that one of their tasks or the first fit receives, else on one thread
-    beside the axes' work (`prefetch_kernel`); the fits must find that kernel, not build another (a grid or
-    term count computed differently would only waste that work)."""
+def test_the_prefetched_kernel_is_the_one_the_fit_uses(monkeypatch, tmp_path, workers):
+    """characterize builds the kernel of its grid before the fits need it: with the axes in forked processes
+    (where they can fork) in a process of its own, which every axis process receives, else on one thread beside
+    the axes' work (`prefetch_kernel`); the fits must find that kernel, not build another (a grid or term count
+    computed differently would only waste that work)."""
     from imuavar import characterization, characterize
     from imuavar._threads import can_fork
     from imuavar.accuracy import _covariance
     from imuavar.simulate import mpu9250
 
-    built_in = []
+    builds = tmp_path / "builds"  # every process' builds, a pid per line
     build = _covariance._CovarianceKernel.build.__func__
 
     def recording_build(cls, *args, **kwargs):
-        built_in.append(os.getpid())  # (a forked child's list is its own: only builds in this process show)
+        with builds.open("a") as fh:
+            fh.write(f"{os.getpid()}\n")
         return build(cls, *args, **kwargs)
 
     monkeypatch.setattr(_covariance._CovarianceKernel, "build", classmethod(recording_build))
     monkeypatch.setattr(characterization, "axis_workers", lambda n_rows, n_axes: workers)
     sim = mpu9250(2**13, 100.0, seed=3)
     _covariance._KERNELS.clear()
-    characterize(sim.data[:, [3, 4]], sim.fs, columns=("gx", "gy"))
-    assert built_in == ([] if workers > 1 and can_fork() else [os.getpid()])
-    assert _covariance._KERNELS.misses == 1 and _covariance._KERNELS.hits >= 2  # found by both axes' fits
+    result = characterize(sim.data[:, [3, 4]], sim.fs, columns=("gx", "gy"))
+    pids = [int(p) for p in builds.read_text().split()]
+    assert len(pids) == 1 and sorted(result.fits) == ["gx", "gy"]  # one build for both axes' fits
+    assert (pids[0] != os.getpid()) == (workers > 1 and can_fork())
+    assert _covariance._KERNELS.misses == 1 and _covariance._KERNELS.hits >= 1  # received (or built) once here
 
 
 def test_a_kernel_received_from_a_fork_or_built_here_after_the_fork_failed_is_the_same():

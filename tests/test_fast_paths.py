@@ -247,22 +247,33 @@ def forking(monkeypatch):
 
 @linux_only
 @pytest.mark.parametrize("workers", [2, 3])
-def test_forked_map_runs_items_in_other_processes_and_keeps_their_order(workers, forking):
+def test_forked_map_runs_items_in_other_processes_and_keeps_their_order(workers, forking, tmp_path):
+    """Each process takes the next item when it is free: while one waits on item 0 (until another process has
+    run an item), the others take the rest; the results keep the items' order."""
     import threading
+    import time
 
     from imuavar._threads import forked_map
 
     lock = threading.Lock()  # a closure over a lock cannot be pickled: the children inherit it by the fork
+    marker = tmp_path / "another process ran an item"
 
     def where(x):
+        if x == 0:
+            deadline = time.monotonic() + 30
+            while not marker.exists() and time.monotonic() < deadline:
+                time.sleep(0.005)
+        else:
+            marker.write_text(str(os.getpid()))
         with lock:
-            return x * x, os.getpid()
+            return x * x, os.getpid(), marker.exists()
 
     out = forked_map(where, range(7), workers)
-    assert [v for v, _ in out] == [x * x for x in range(7)]
-    pids = [p for _, p in out]
-    assert pids[0::workers] == [os.getpid()] * len(pids[0::workers])
-    assert len(set(pids)) == workers and all(p != os.getpid() for k, p in enumerate(pids) if k % workers)
+    assert [v for v, _, _ in out] == [x * x for x in range(7)]
+    pids = [p for _, p, _ in out]
+    assert out[0][2], "item 0 held up the items behind it"
+    assert pids[1] != pids[0] and 2 <= len(set(pids)) <= workers
+    assert any(p != os.getpid() for p in pids)
 
 
 @linux_only
@@ -412,3 +423,88 @@ def test_a_forked_child_dies_with_its_parent(tmp_path):
             raise AssertionError("the forked child outlived its parent")
     finally:
         parent.kill()
+
+
+@linux_only
+def test_a_shared_forked_result_reaches_every_process_forked_after_it(forking):
+    """`fork_call(..., shared=True)`: the result reaches this process and processes forked while the call
+    runs, each receiving its own copy; one forked after this process has received it inherits it; a child
+    that dies leaves every receiver a RuntimeError, not a hang; only the starting process stops the child."""
+    import time
+
+    from imuavar._threads import fork_call
+
+    payload = np.arange(300_000, dtype=float)  # 2.4 MB: more than a pipe holds
+    shared = fork_call(lambda: payload * 2.0, shared=True)
+    receiver = fork_call(lambda: (os.getpid(), float(shared.result().sum())))  # receives before this process
+    pid, total = receiver.result()
+    assert pid != os.getpid() and total == float(payload.sum() * 2.0)
+    np.testing.assert_array_equal(shared.result(), payload * 2.0)
+    assert shared.pid is None  # reaped by this process, which started it
+    assert fork_call(lambda: float(shared.result()[-1])).result() == payload[-1] * 2.0  # inherited
+
+    dying = fork_call(lambda: os._exit(4), shared=True)
+    assert "ended without a result" in fork_call(lambda: _raised(dying.result)).result()
+    with pytest.raises(RuntimeError, match=r"ended without a result \(exit code 4\)"):
+        dying.result()  # the status only the starting process can reap
+    with pytest.raises(RuntimeError, match=r"ended without a result"):
+        dying.result()  # and again: kept
+
+    slow = fork_call(lambda: time.sleep(60), shared=True)
+    fork_call(slow.cancel).result()  # a receiver's cancel closes its own ends only
+    os.kill(slow.pid, 0)  # still running
+    slow.cancel()
+    assert slow.pid is None
+    with pytest.raises(RuntimeError, match="stopped before its result"):
+        slow.result()
+
+
+def _raised(call) -> str:
+    try:
+        call()
+    except RuntimeError as exc:
+        return str(exc)
+    return ""
+
+
+@linux_only
+def test_an_import_after_the_fork_starts_in_this_process_only_once_the_children_are_forked(forking, tmp_path,
+                                                                                           monkeypatch):
+    """`import_in_background(after_fork=True)`: no child is forked while the import runs (it would inherit a
+    half-imported module); the import starts here after `forked_map` has forked, or at a map that does not
+    fork."""
+    import sys
+
+    from imuavar import _threads
+
+    (tmp_path / "imuavar_probe_module.py").write_text(
+        "import os, pathlib\npathlib.Path(os.environ['PROBE_LOG']).open('a').write(f'{os.getpid()}\\n')\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.setenv("PROBE_LOG", str(tmp_path / "imported"))
+    monkeypatch.delitem(sys.modules, "imuavar_probe_module", raising=False)
+    assert _threads.import_in_background("imuavar_probe_module", after_fork=True) is None
+    assert not (tmp_path / "imported").exists()
+    seen = _threads.forked_map(lambda k: ("imuavar_probe_module" in sys.modules, os.getpid()), range(4), 2)
+    for thread in [t for t in __import__("threading").enumerate() if t.name.startswith("imuavar-import-")]:
+        thread.join()
+    assert (tmp_path / "imported").read_text().split() == [str(os.getpid())]
+    assert not any(imported for imported, pid in seen if pid != os.getpid())
+    monkeypatch.delitem(sys.modules, "imuavar_probe_module")
+    _threads.import_in_background("imuavar_probe_module", after_fork=True)
+    _threads.thread_map(abs, [-1], workers=1)
+    for thread in [t for t in __import__("threading").enumerate() if t.name.startswith("imuavar-import-")]:
+        thread.join()
+    assert len((tmp_path / "imported").read_text().split()) == 2
+
+
+@linux_only
+def test_the_axes_progress_bar_counts_the_axes_of_forked_processes_when_they_return(forking, capsys):
+    from imuavar._axes import AxisProgress
+    from imuavar._threads import fork_call
+
+    bar = AxisProgress(3, enabled=True)
+    bar.update(1)
+    fork_call(lambda: bar.update(1)).result()  # drawn by no one
+    assert bar._bar.n == 1
+    bar.close()
+    assert bar._bar.n == 3 and "3/3" in capsys.readouterr().err

@@ -6,18 +6,25 @@ threads under load, 5.4 s with one). `single_blas_thread` limits every BLAS libr
 (numpy's and scipy's OpenBLAS) for the duration of a call, and restores the caller's setting afterwards.
 `thread_map` runs independent pieces of such work (the axes of a log) side by side instead.
 
-Work that holds the GIL (a Python loop, drawing a figure) cannot share the cores through threads: `fork_call`
-and `forked_map` run it in forked copies of the process (on Linux, `can_fork`), which need not pickle their
-inputs, only their results.
+Work that holds the GIL (a Python loop, a fit, drawing a figure) cannot share the cores through threads:
+`fork_call` and `forked_map` run it in forked copies of the process (on Linux, `can_fork`), which need not
+pickle their inputs, only their results; `fork_call(..., shared=True)` hands its result to every process
+forked after it too.
 """
 
 from __future__ import annotations
 
+import ctypes  # noqa: F401  (a forked child imports nothing: a half-done import on another thread would hang it)
 import functools
+import mmap
 import os
+import pickle
 import signal
+import struct
 import sys
+import tempfile
 import threading
+import traceback
 import warnings
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager, suppress
@@ -119,6 +126,7 @@ def thread_map(func: Callable[[Any], Any], items, workers: int) -> list:
     [1, 2, 3]
     """
     items = list(items)
+    _start_deferred_imports()
     if workers <= 1 or len(items) <= 1:
         return [func(x) for x in items]
     from concurrent.futures import ThreadPoolExecutor
@@ -143,8 +151,6 @@ class Forked:
         self._read_end: int | None = read_end
 
     def result(self):
-        import pickle
-
         payload, received = None, False
         try:
             with os.fdopen(self._read_end, "rb") as pipe:
@@ -186,6 +192,62 @@ class Forked:
             return None
 
 
+class SharedForked(Forked):
+    """A forked call whose result this process and every process forked from it later can receive
+    (`fork_call` with ``shared``): the child writes it into an anonymous file that they all inherit, and its
+    exit closes the pipe's only write end, which each receiver waits for. A receiver keeps the value, so a
+    process forked after it has received inherits it. Only the process that started the call stops or
+    reaps the child."""
+
+    def __init__(self, pid: int, read_end: int, store: int):
+        super().__init__(pid, read_end)
+        self._store: int | None = store
+        self._owner = os.getpid()
+        self._outcome: tuple | None = None
+
+    def result(self):
+        if self._outcome is None:
+            if self._read_end is None:
+                raise RuntimeError("a forked worker process was stopped before its result")
+            try:
+                while os.read(self._read_end, 4096):  # nothing comes: the end of the file is the child's exit
+                    pass
+            except BaseException:
+                self.cancel()
+                raise
+            payload = None
+            size = os.fstat(self._store).st_size
+            if size:
+                with mmap.mmap(self._store, size, access=mmap.ACCESS_READ) as view, suppress(Exception):
+                    payload = pickle.loads(view)  # (a stream cut short by a dying child: no result)
+            status = self._close()
+            if payload is None:  # kept, as a result is: every later call raises it too
+                payload = (False, RuntimeError("a forked worker process ended without a result"
+                                               + (f" (exit code {os.waitstatus_to_exitcode(status)})"
+                                                  if status is not None else "")))
+            self._outcome = payload
+        ok, value = self._outcome
+        if not ok:
+            raise value
+        return value
+
+    def cancel(self) -> None:
+        """Stop the child (from the process that started it) and close this process' ends."""
+        if self.pid is not None and os.getpid() == self._owner:
+            with suppress(OSError):
+                os.kill(self.pid, signal.SIGKILL)
+        self._close()
+
+    def _close(self) -> int | None:
+        for name in ("_read_end", "_store"):
+            fd = getattr(self, name)
+            if fd is not None:
+                with suppress(OSError):
+                    os.close(fd)
+                setattr(self, name, None)
+        return self._reap() if os.getpid() == self._owner else None
+
+
 def can_fork() -> bool:
     """Whether work can go to forked copies of this process (`fork_call`): on Linux (macOS' system libraries
     and Windows have no safe ``fork``), from the main thread, with no other threads than this package's own
@@ -200,19 +262,24 @@ def can_fork() -> bool:
                for t in threading.enumerate())
 
 
-def fork_call(func: Callable[[], Any]) -> Forked:
+def fork_call(func: Callable[[], Any], shared: bool = False) -> Forked:
     """Start ``func()`` in a forked copy of this process and return at once (`Forked`; `can_fork` must hold).
 
     For work that holds the GIL (Python loops, drawing), which threads cannot run side by side. The child
     inherits everything (``func`` need not be picklable); what it returns must be, and is streamed back. It
     dies with this process, and leaves without running atexit handlers or flushing inherited buffers. An
-    OSError from the fork itself (no memory or process to be had) is raised here.
+    OSError from the fork itself (no memory or process to be had) is raised here. With ``shared`` the result
+    can also be received in processes forked from this one while the call runs (`SharedForked`).
 
     Examples
     --------
     >>> fork_call(lambda: sum(range(10))).result()
     45
+    >>> shared = fork_call(lambda: "for every process", shared=True)
+    >>> forked_map(lambda _: shared.result(), range(2), workers=2) if can_fork() else ["for every process"] * 2
+    ['for every process', 'for every process']
     """
+    store = _anonymous_file() if shared else None
     read_end, write_end = os.pipe()
     parent = os.getpid()
     signals = {signal.SIGINT, signal.SIGTERM}
@@ -229,22 +296,34 @@ def fork_call(func: Callable[[], Any]) -> Forked:
         code = 1
         try:
             os.close(read_end)
+            _deferred.clear()  # (the parent's to start, after forking)
             _die_with(parent)
             signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
-            _child_run(func, write_end)
+            if store is None:
+                _child_run(func, write_end)
+            else:
+                _child_run(func, os.dup(store))  # the pipe stays open until this process exits
             code = 0
         finally:
             os._exit(code)
     signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
     os.close(write_end)
-    return Forked(pid, read_end)
+    return Forked(pid, read_end) if store is None else SharedForked(pid, read_end, store)
+
+
+def _anonymous_file() -> int:
+    """A descriptor of an empty file in memory, gone when the last process holding it closes it."""
+    try:
+        return os.memfd_create("imuavar-shared", os.MFD_CLOEXEC)
+    except (AttributeError, OSError):  # no memfd (an old kernel): an unlinked temporary file
+        fd, path = tempfile.mkstemp(prefix="imuavar-shared-")
+        os.unlink(path)
+        return fd
 
 
 def _die_with(parent: int) -> None:
     """Have the kernel kill this (forked) process when its parent dies (Linux ``PR_SET_PDEATHSIG``), so that no
     child outlives a killed run holding its output folder's lock; gone already if the parent is."""
-    import ctypes
-
     with suppress(OSError, AttributeError):
         ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL), 0, 0, 0)  # PR_SET_PDEATHSIG
     if os.getppid() != parent:
@@ -252,11 +331,8 @@ def _die_with(parent: int) -> None:
 
 
 def _child_run(func: Callable[[], Any], write_end: int) -> None:
-    """A forked child's work (`fork_call`): its result streamed to the pipe, or the exception it raised
-    (its text, with the child's traceback, where the exception itself cannot be sent)."""
-    import pickle
-    import traceback
-
+    """A forked child's work (`fork_call`): its result streamed to the pipe (or the shared file), or the
+    exception it raised (its text, with the child's traceback, where the exception itself cannot be sent)."""
     with os.fdopen(write_end, "wb") as pipe:
         try:
             result = func()
@@ -276,10 +352,11 @@ def _child_run(func: Callable[[], Any], write_end: int) -> None:
 def forked_map(func: Callable[[Any], Any], items, workers: int) -> list:
     """``[func(x) for x in items]``, the items shared between this process and ``workers - 1`` forked copies of it.
 
-    For work that holds the GIL, which threads cannot run side by side (drawing and saving matplotlib
-    figures). Items go to the processes in turn (item ``k`` to process ``k % workers``), each child's share
-    through `fork_call`. Where `can_fork` does not hold (e.g. on another thread) or ``workers`` is 1, the items
-    run here in order; a share whose fork fails (no memory or process to be had) runs here too.
+    For work that holds the GIL, which threads cannot run side by side (an axis' fits, drawing and saving
+    matplotlib figures). Each process takes the next item when it is free (`_Claims`), so a slow item does not
+    hold up the ones behind it; the children's results come back through `fork_call`. Where `can_fork` does not
+    hold (e.g. on another thread) or ``workers`` is 1, the items run here in order; where a fork fails (no
+    memory or process to be had), the processes there are take the items.
 
     Examples
     --------
@@ -289,29 +366,74 @@ def forked_map(func: Callable[[Any], Any], items, workers: int) -> list:
     items = list(items)
     workers = min(workers, len(items))
     if workers <= 1 or not can_fork():
+        _start_deferred_imports()
         return [func(x) for x in items]
-    children: list[tuple[int, Forked]] = []
+    _finish_imports()
+    claims = _Claims(len(items))
+    children: list[Forked] = []
     results: list = [None] * len(items)
-    here = [0]
     try:
-        for w in range(1, workers):
+        for _ in range(1, workers):
             try:
-                children.append((w, fork_call(functools.partial(_share, func, items[w::workers]))))
-            except OSError:  # no process to be had (memory, a process limit): that share runs here
-                here.append(w)
-        for w in here:
-            results[w::workers] = _share(func, items[w::workers])
+                children.append(fork_call(functools.partial(_take, func, items, claims)))
+            except OSError:  # no process to be had (memory, a process limit): the others take its items
+                break
+        _start_deferred_imports()
+        taken = _take(func, items, claims)
         while children:
-            w, child = children.pop(0)
-            results[w::workers] = child.result()
+            taken += children.pop(0).result()
+        for k, value in taken:
+            results[k] = value
         return results
     finally:
-        for _, child in children:  # this process failed first: stop and reap the others
+        claims.close()
+        for child in children:  # this process failed first: stop and reap the others
             child.cancel()
 
 
-def _share(func: Callable[[Any], Any], items: list) -> list:
-    return [func(x) for x in items]
+class _Claims:
+    """The item numbers of a `forked_map`, each taken once by whichever process reads it next: runs of them,
+    as fixed-size tokens, in a pipe whose write end is closed once they are in (Linux reads a pipe under
+    its lock, so a read of one token returns a whole one; an empty pipe reads as its end)."""
+
+    _TOKEN = struct.Struct("<qq")  # (first, past-last) item of a run
+    _MAX_TOKENS = 4096  # 64 KiB, the smallest capacity a pipe has: written before anyone reads
+
+    def __init__(self, n_items: int):
+        per_token = -(-n_items // self._MAX_TOKENS)
+        tokens = b"".join(self._TOKEN.pack(k, min(k + per_token, n_items)) for k in range(0, n_items, per_token))
+        self._read_end, write_end = os.pipe()
+        try:
+            os.write(write_end, tokens)
+        finally:
+            os.close(write_end)
+
+    def take(self) -> range:
+        """The next run of items (empty when none is left)."""
+        token = os.read(self._read_end, self._TOKEN.size) if self._read_end is not None else b""
+        return range(*self._TOKEN.unpack(token)) if token else range(0)
+
+    def close(self) -> None:
+        if self._read_end is not None:
+            with suppress(OSError):
+                os.close(self._read_end)
+            self._read_end = None
+
+
+def _take(func: Callable[[Any], Any], items: list, claims: _Claims) -> list[tuple[int, Any]]:
+    """One process' share of a `forked_map`: ``(k, func(items[k]))`` for each item it takes."""
+    done = []
+    while run := claims.take():
+        done += [(k, func(items[k])) for k in run]
+    return done
+
+
+def _finish_imports() -> None:
+    """Wait for this package's background imports (`import_in_background`): a child forked during one would
+    find that module half imported, its import lock held by a thread it does not have, and hang on using it."""
+    for thread in threading.enumerate():
+        if thread.name.startswith(_IMPORT_THREAD) and thread is not threading.current_thread():
+            thread.join()
 
 
 #: Extra working memory (bytes) allowed for analysing axes side by side: a column's analysis holds about 16
@@ -343,17 +465,26 @@ def cores() -> int:
     return count
 
 
-def import_in_background(module: str) -> threading.Thread:
+_IMPORT_THREAD = "imuavar-import-"
+_deferred: list[str] = []  # modules to import once the next map of the axes has forked (`import_in_background`)
+
+
+def import_in_background(module: str, *, after_fork: bool = False) -> threading.Thread | None:
     """Start importing ``module`` on a daemon thread and return the thread.
 
     For a module needed only at the end (matplotlib, for the plots): its import is mostly reading and
     compiling files, which overlaps the reading and analysis of a log. A failed import is left for the
-    caller's own ``import``, which raises it where it belongs.
+    caller's own ``import``, which raises it where it belongs. With ``after_fork`` the import starts (and
+    None is returned) when the next `forked_map` has forked its processes, or when a map that does not fork
+    begins (`thread_map`): a process forked while it runs would have to wait for it (`_finish_imports`).
 
     Examples
     --------
     >>> import_in_background("json").join()
     """
+    if after_fork:
+        _deferred.append(module)
+        return None
     import importlib
 
     def run() -> None:
@@ -362,6 +493,11 @@ def import_in_background(module: str) -> threading.Thread:
         except Exception:  # noqa: BLE001  (the caller's import reports it)
             pass
 
-    thread = threading.Thread(target=run, name=f"imuavar-import-{module}", daemon=True)
+    thread = threading.Thread(target=run, name=f"{_IMPORT_THREAD}{module}", daemon=True)
     thread.start()
     return thread
+
+
+def _start_deferred_imports() -> None:
+    while _deferred:
+        import_in_background(_deferred.pop(0))

@@ -23,8 +23,9 @@ from typing import Any, Literal
 import numpy as np
 
 from . import units as _units
+from ._axes import AxisProgress, run_axes
 from ._columns import as_columns, rate, units_of
-from ._threads import axis_workers, can_fork, cores, forked_map, thread_map, with_single_blas_thread
+from ._threads import axis_workers, can_fork, cores, forked_map, with_single_blas_thread
 from .accuracy import ConfidenceIntervals, confidence_intervals
 from .accuracy._covariance import kernel_tasks, prefetch_kernel
 from .avar import AllanResult, allan_variance, cluster_sizes, segmented_avar
@@ -410,7 +411,7 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
             raise ValueError("--exclude-spikes needs the samples in memory; it does not apply to a zarr store")
     results, bands, fits, skipped, spikes = {}, {}, {}, {}, {}
     devs, dev_bands = {}, {}
-    bar = _progress(len(cols), progress)
+    bar = AxisProgress(len(cols), progress)
 
     def analyse(j: int):
         """One axis: its spike check, then its AVAR, fit, band and deviation, or the ValueError that leaves
@@ -449,12 +450,7 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
     tasks = [functools.partial(analyse, j) for j in range(len(cols))]
     at = workers if forked else 0
     tasks[at:at] = kernel_task
-    try:
-        outcomes = thread_map(lambda task: task(), tasks, workers)
-        del outcomes[at:at + len(kernel_task)]
-    finally:
-        for task in kernel_task:  # never run (an interrupt, a failed axis): its forked build is stopped
-            task.cancel()
+    outcomes = run_axes(tasks, workers, kernel_task, at)
     for col, ((finding, spike), _) in zip(cols, outcomes, strict=True):
         if spike is not None:
             spikes[col] = spike
@@ -585,21 +581,3 @@ def _axis_summary(fit: NoiseFit) -> dict:
         out["window"] = fit.window.as_dict()
         out["misfit"] = fit.window.misfit
     return out
-
-
-class _NoProgress:
-    def update(self, n: int) -> None:
-        pass
-
-    def close(self) -> None:
-        pass
-
-
-def _progress(total: int, enabled: bool):
-    if not enabled:
-        return _NoProgress()
-    import sys
-
-    from tqdm import tqdm
-
-    return tqdm(total=total, desc="axes", unit="axis", file=sys.stderr)

@@ -166,7 +166,7 @@ def analyze_to(source: str, out: Path, options: dict, progress: bool = False):
     from .characterization import characterize
 
     _outdir.check_writable(out, options["force"])
-    import_in_background("imuavar.plotting")  # matplotlib, for the plots at the end
+    import_in_background("imuavar.plotting", after_fork=True)  # matplotlib, for the plots at the end
     frame = load_input(source, fs=options["fs"], columns=options["columns"], scale=options["scale"],
                        units=options["units"], args=options["reader"], progress=progress)
     with _outdir.locked(out):  # another run into the same folder fails now, not after the analysis

@@ -344,7 +344,7 @@ class _KernelCache:
                 try:
                     forked = fork_call(functools.partial(_CovarianceKernel.build, np.array(m, dtype=np.int64),
                                                          np.array(n_terms, dtype=np.int64), n_samples, fs,
-                                                         overlapping, long_range))
+                                                         overlapping, long_range), shared=True)
                 except OSError:  # no process to be had (memory, a process limit): built here
                     forked = None
             build = self._building[key] = _Build(self, key, forked)
