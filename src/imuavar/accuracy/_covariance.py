@@ -63,41 +63,60 @@ def _lag_nodes(mi: int, mj: int, ni: int, nj: int, si: int, sj: int, long_range:
     breakpoints Cov(d_k, d_l) is a cubic for Q, N and K, so this is exact for them.
     """
     g = math.gcd(si, sj)
-    bps = np.unique((np.array([0, mi, 2 * mi])[:, None] - np.array([0, mj, 2 * mj])[None, :]).ravel())
+    bps = sorted({p * mi - q * mj for p in range(3) for q in range(3)})
     h_min, h_max = -(ni - 1) * si, (nj - 1) * sj
     tail = _TAIL * (mi + mj) if long_range else 0
-    z_lo = -((-max(h_min, int(bps[0]) - tail)) // g)
-    z_hi = min(h_max, int(bps[-1]) + tail) // g
+    z_lo = -((-max(h_min, bps[0] - tail)) // g)
+    z_hi = min(h_max, bps[-1] + tail) // g
     if z_hi < z_lo:
         return np.zeros(0), np.zeros(0)
-    exact = np.unique(np.concatenate([np.arange(b // g - _WINDOW, b // g + _WINDOW + 1) for b in bps]))
-    exact = exact[(exact >= z_lo) & (exact <= z_hi)]
-    # gaps: maximal runs of lattice indices in [z_lo, z_hi] not in `exact`
-    edges = np.concatenate(([z_lo - 1], exact, [z_hi + 1]))
-    starts, ends = edges[:-1] + 1, edges[1:] - 1
-    keep = ends >= starts
-    h_parts, w_parts = [exact * float(g)], [np.ones(exact.size)]
-    kinks = np.array([0.0, float(nj * sj - ni * si), float(nj * sj), float(-ni * si)])
-    for za, zb in zip(starts[keep], ends[keep], strict=True):
+    # the lattice indices summed exactly: the windows around the breakpoints, merged, within [z_lo, z_hi]
+    runs: list[list[int]] = []
+    for c in (b // g for b in bps):
+        first, last = max(c - _WINDOW, z_lo), min(c + _WINDOW, z_hi)
+        if first > last:
+            continue
+        if runs and first <= runs[-1][1] + 1:
+            runs[-1][1] = max(runs[-1][1], last)
+        else:
+            runs.append([first, last])
+    exact = np.concatenate([np.arange(first, last + 1) for first, last in runs]) if runs else np.zeros(0, np.int64)
+    # gaps: maximal runs of lattice indices in [z_lo, z_hi] not in `exact`, in order
+    gaps, before = [], z_lo - 1
+    for first, last in runs:
+        if first > before + 1:
+            gaps.append((before + 1, first - 1))
+        before = last
+    if z_hi > before:
+        gaps.append((before + 1, z_hi))
+    kinks = (0.0, float(nj * sj - ni * si), float(nj * sj), float(-ni * si))
+    parts, pieces = [exact * float(g)], []  # a gap's nodes: its lattice points, or Gauss-Legendre pieces
+    for za, zb in gaps:
         if zb - za < 2 * _WINDOW:
-            z = np.arange(za, zb + 1)
-            h_parts.append(z * float(g))
-            w_parts.append(np.ones(z.size))
+            parts.append(np.arange(za, zb + 1) * float(g))
             continue
         a, b = g * (za - 0.5), g * (zb + 0.5)
         step, cuts = float(_WINDOW * g), [a, b]
         while step < (b - a) / 2:
             cuts += [a + step, b - step]
             step *= 2.0
-        cuts += [k for k in kinks if a < k < b]
-        cuts = np.array(sorted(set(cuts)))  # np.unique's result; a few dozen values, sorted faster in Python
-        lo, hi = cuts[:-1], cuts[1:]
+        cuts = sorted(set(cuts + [k for k in kinks if a < k < b]))
+        parts.append(len(pieces))  # (filled in below, all pieces at once)
+        pieces.append(cuts)
+    weights = [np.ones(part.size) if isinstance(part, np.ndarray) else None for part in parts]
+    if pieces:
+        lo = np.array([c for cuts in pieces for c in cuts[:-1]])
+        hi = np.array([c for cuts in pieces for c in cuts[1:]])
         half = (hi - lo) / 2.0
         nodes = (lo + half)[:, None] + half[:, None] * _GL_X[None, :]
-        h_parts.append(nodes.ravel())
-        w_parts.append((half[:, None] * _GL_W[None, :]).ravel() / g)
-    h = np.concatenate(h_parts)
-    weight = np.concatenate(w_parts)
+        node_w = (half[:, None] * _GL_W[None, :]) / g
+        bounds = np.cumsum([0] + [len(cuts) - 1 for cuts in pieces])
+        for k, part in enumerate(parts):
+            if not isinstance(part, np.ndarray):
+                parts[k] = nodes[bounds[part]:bounds[part + 1]].ravel()
+                weights[k] = node_w[bounds[part]:bounds[part + 1]].ravel()
+    h = np.concatenate(parts)
+    weight = np.concatenate(weights)
     overlap = np.clip(np.minimum(ni * si, nj * sj - h) - np.maximum(0.0, -h), 0.0, None)
     return h, weight * overlap * (g / (si * sj))
 
@@ -131,16 +150,25 @@ def _unit_covariances(h: np.ndarray, mi, mj, fs: float) -> np.ndarray:
     weights = -0.5 * np.outer(_D, _D).ravel()  # offset (p, q) at index 3 p + q
     steps = np.arange(3.0)
     out = np.empty((h.size, 4))
+    buffers = np.empty((3, min(h.size, _UNIT_BLOCK), 3, 3))
     for lo in range(0, h.size, _UNIT_BLOCK):  # blocks that stay in cache: the (nodes, 9) temporaries are large
         sl = slice(lo, lo + _UNIT_BLOCK)
-        at = np.abs(h[sl, None, None] + steps[None, None, :] * mj[sl, None, None]
-                    - steps[None, :, None] * mi[sl, None, None]).reshape(-1, 9) / fs
+        at, square, work = buffers[:, :h[sl].size]  # (the products of `_structure`, formed in place)
+        np.subtract(h[sl, None, None] + steps[None, None, :] * mj[sl, None, None],
+                    steps[None, :, None] * mi[sl, None, None], out=at)
+        np.abs(at, out=at)
+        at /= fs
+        at, square, work = (a.reshape(-1, 9) for a in (at, square, work))
         zero = at == 0
-        square = at * at
+        np.multiply(at, at, out=square)
         out[sl, 0] = np.where(zero, -2.0, 0.0) @ weights  # Q
         out[sl, 1] = at @ weights  # N
-        out[sl, 2] = (square * np.log(np.where(zero, 1.0, at))) @ weights * (-1.0 / math.pi)  # B
-        out[sl, 3] = (square * at) @ weights * (-1.0 / 6.0)  # K
+        np.log(at, out=work, where=~zero)
+        work[zero] = 0.0
+        work *= square
+        out[sl, 2] = work @ weights * (-1.0 / math.pi)  # B
+        np.multiply(square, at, out=work)
+        out[sl, 3] = work @ weights * (-1.0 / 6.0)  # K
     return out
 
 

@@ -133,7 +133,7 @@ def make_frame(values: np.ndarray, columns: tuple[str, ...], fs: float, attrs: M
     order = [c for c in CHANNELS if c in columns]
     take = [columns.index(c) for c in order]
     n = values.shape[0]
-    index = pd.Index(t0 + np.arange(n, dtype=np.float64) / fs, name="time_s")
+    index = pd.Index(t0 + np.arange(n, dtype=np.float64) / fs, name="time_s", copy=False)
     # Column-major, so that each column is one contiguous array (as the readers' frames are): every analysis
     # step reads a column. A paper-scale series is 155 MB: used as it is when it already is so laid out,
     # else gathered column by column (a third of the time `np.asfortranarray` takes).

@@ -293,7 +293,7 @@ def _generated_cache(ds: DataSet, n_samples: int, seed: int, quantize: bool, *,
     if not build:
         return path, None
     if path.is_file():
-        data = np.load(path)
+        data = np.load(path, mmap_mode="c")  # mapped, not read: the axes' passes page it in (writable, privately)
         if data.shape != (n_samples, len(probe.columns)):
             raise ValueError(f"{path}: cached array has shape {data.shape}, expected ({n_samples}, "
                              f"{len(probe.columns)}); delete it")
