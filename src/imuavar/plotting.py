@@ -330,7 +330,7 @@ def _misfit_legend(window) -> str:
     if not window.misfit:
         return ""
     if window.birge_widened:
-        return f" - MISFIT, intervals ×{max(window.birge, 1.0):.3g} (Birge)"
+        return f" - MISFIT, intervals ×{window.birge_factor:.3g} (Birge)"
     return " - MISFIT, not a result"
 
 

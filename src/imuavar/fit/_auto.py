@@ -27,7 +27,7 @@ from ..model import TERMS
 from ..signatures import FilterSignature, SpectralFeatures, filter_signature, spectral_features
 from . import _window as _tau_window
 from ._curve import _edf, alpha_from_model
-from ._results import FitWindow, NoiseFit, Term, interval_note
+from ._results import FitWindow, NoiseFit, Term, birge_factor, interval_note
 from ._wls import _RESOLVED_Z, GM_TAU_NOTE, _whitener
 
 FEATURE_SHARE = 0.01   # features whose AVAR reaches 1 % of the curve at some tau are taken out
@@ -266,7 +266,7 @@ def fit_real(result, y: np.ndarray | None, unit: str | None, *, tau_range: tuple
             findings.append(("warning", f"MISFIT: {report.describe()}; the fitted values are not a result and "
                                         "their intervals are withheld"))
         else:
-            factor = max(report.birge, 1.0)
+            factor = birge_factor(report.birge)
             terms_out = tuple(_widen(t, factor) for t in fit.term_list)
             findings.append(("warning", f"MISFIT: {report.describe()}; the 68 % intervals are widened by the "
                                         f"Birge ratio {factor:.2f}"))

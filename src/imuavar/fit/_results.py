@@ -57,6 +57,18 @@ _NAN_RANGE = (math.nan, math.nan)
 BIRGE_WIDENED = "widened by the Birge ratio"
 
 
+def birge_factor(birge: float) -> float:
+    """The factor a misfit's 68 % intervals are widened by: the Birge ratio ``sqrt(chi2 / dof)``, at least 1 (a
+    curve that fits better than its errors say does not narrow them).
+
+    Examples
+    --------
+    >>> birge_factor(1.48), birge_factor(0.9)
+    (1.48, 1.0)
+    """
+    return max(birge, 1.0)
+
+
 def interval_note(misfit: bool, outside_band: bool, birge: float, start_factor: float = 1.0) -> str:
     """What a fit's verdict did to its 68 % intervals (`FitWindow.intervals`): ``"withheld"`` (the model leaves
     the data's band), ``"widened by the Birge ratio ..."`` (the chi-squared test fails), ``"as fitted"``; and
@@ -73,7 +85,7 @@ def interval_note(misfit: bool, outside_band: bool, birge: float, start_factor: 
     if misfit and outside_band:
         return "withheld"
     if misfit:
-        return f"{BIRGE_WIDENED} {max(birge, 1.0):.3g}" + (f"; {start}" if start else "")
+        return f"{BIRGE_WIDENED} {birge_factor(birge):.3g}" + (f"; {start}" if start else "")
     return start or "as fitted"
 
 
@@ -161,6 +173,11 @@ class FitWindow:
     def birge_widened(self) -> bool:
         """The intervals were widened by the Birge ratio (a misfit inside the data's band, `interval_note`)."""
         return self.intervals.startswith(BIRGE_WIDENED)
+
+    @property
+    def birge_factor(self) -> float:
+        """The factor the intervals were widened by where `birge_widened` (`birge_factor`)."""
+        return birge_factor(self.birge)
 
     def as_dict(self) -> dict:
         """The window as plain JSON types (summary.json's ``window``)."""
