@@ -151,7 +151,10 @@ def freeze_layout(fig: plt.Figure, dpi: float = 150):
             bbox = fig.get_tightbbox(fig.canvas.get_renderer()).padded(plt.rcParams["savefig.pad_inches"])
     finally:
         fig.set_dpi(screen_dpi)
-    fig.set_layout_engine("none")
+    # no engine at all (not "none", a placeholder): a save with a fixed box then draws the figure once, where
+    # with any engine it draws it twice (once with drawing disabled, for the engine)
+    with plt.rc_context({"figure.autolayout": False, "figure.constrained_layout.use": False}):
+        fig.set_layout_engine(None)
     return bbox
 
 
