@@ -508,3 +508,27 @@ def test_the_axes_progress_bar_counts_the_axes_of_forked_processes_when_they_ret
     assert bar._bar.n == 1
     bar.close()
     assert bar._bar.n == 3 and "3/3" in capsys.readouterr().err
+
+
+@linux_only
+def test_forked_processes_leave_the_objects_they_share_out_of_their_collections(forking):
+    """A forked child freezes what it inherited (its collector would otherwise write to every shared page,
+    which the kernel then copies), and so does this process while `forked_map`'s children live; afterwards
+    this process' objects are collected again, and a caller's own frozen objects stay frozen."""
+    import gc
+
+    from imuavar._threads import fork_call, forked_map
+
+    assert gc.get_freeze_count() == 0
+    assert fork_call(gc.get_freeze_count).result() > 0
+    here = os.getpid()
+    counts = forked_map(lambda k: (os.getpid() == here, gc.get_freeze_count()), range(2), 2)
+    assert all(count > 0 for _, count in counts)
+    assert gc.get_freeze_count() == 0
+    gc.freeze()
+    try:
+        frozen = gc.get_freeze_count()
+        forked_map(abs, [-1, 2], 2)
+        assert gc.get_freeze_count() == frozen  # the caller's freeze is left as it was
+    finally:
+        gc.unfreeze()

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import ctypes  # noqa: F401  (a forked child imports nothing: a half-done import on another thread would hang it)
 import functools
+import gc
 import mmap
 import os
 import pickle
@@ -296,6 +297,9 @@ def fork_call(func: Callable[[], Any], shared: bool = False) -> Forked:
         code = 1
         try:
             os.close(read_end)
+            # the collector would walk every inherited object, writing to the pages this process shares with
+            # its parent, which the kernel then copies: those objects are left out of its collections
+            gc.freeze()
             _deferred.clear()  # (the parent's to start, after forking)
             _die_with(parent)
             signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
@@ -372,6 +376,11 @@ def forked_map(func: Callable[[Any], Any], items, workers: int) -> list:
     claims = _Claims(len(items))
     children: list[Forked] = []
     results: list = [None] * len(items)
+    # while the children live, this process' collections leave the objects it shares with them alone too (see
+    # fork_call), unless the caller freezes objects of its own
+    freeze = gc.get_freeze_count() == 0
+    if freeze:
+        gc.freeze()
     try:
         for _ in range(1, workers):
             try:
@@ -389,6 +398,8 @@ def forked_map(func: Callable[[Any], Any], items, workers: int) -> list:
         claims.close()
         for child in children:  # this process failed first: stop and reap the others
             child.cancel()
+        if freeze:
+            gc.unfreeze()
 
 
 class _Claims:
