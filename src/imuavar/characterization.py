@@ -413,13 +413,20 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
     devs, dev_bands = {}, {}
     bar = AxisProgress(len(cols), progress)
 
+    # the spike checks that replace no sample are tasks of their own, after the axes: small pieces of work that
+    # keep the cores busy to the end
+    apart = not lazy and not exclude_spikes
+
     def analyse(j: int):
-        """One axis: its spike check, then its AVAR, fit, band and deviation, or the ValueError that leaves
-        it out."""
+        """One axis: its spike check (unless `apart`), then its AVAR, fit, band and deviation, or the
+        ValueError that leaves it out."""
         col, y, checked = cols[j], values[j], (None, None)
-        if not lazy:  # (the spike search runs here, beside the other axes' work, not before all of it)
+        if not lazy and not apart:
             y, *checked = check_column(y, col, exclude_spikes=exclude_spikes)
         return checked, _analysed(col, y)
+
+    def check(j: int):
+        return tuple(check_column(values[j], cols[j])[1:])
 
     def _analysed(col: str, y):
         try:
@@ -450,7 +457,11 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
     tasks = [functools.partial(analyse, j) for j in range(len(cols))]
     at = workers if forked else 0
     tasks[at:at] = kernel_task
+    tasks += [functools.partial(check, j) for j in range(len(cols))] if apart else []
     outcomes = run_axes(tasks, workers, kernel_task, at)
+    if apart:  # each axis' check joined to its outcome
+        axes, checks = outcomes[:len(cols)], outcomes[len(cols):]
+        outcomes = [(checked, outcome) for checked, (_, outcome) in zip(checks, axes, strict=True)]
     for col, ((finding, spike), _) in zip(cols, outcomes, strict=True):
         if spike is not None:
             spikes[col] = spike
