@@ -14,6 +14,7 @@ forked after it too.
 
 from __future__ import annotations
 
+import contextlib
 import ctypes  # noqa: F401  (a forked child imports nothing: a half-done import on another thread would hang it)
 import functools
 import gc
@@ -387,8 +388,9 @@ def forked_map(func: Callable[[Any], Any], items, workers: int) -> list:
                 children.append(fork_call(functools.partial(_take, func, items, claims)))
             except OSError:  # no process to be had (memory, a process limit): the others take its items
                 break
-        _start_deferred_imports()
-        taken = _take(func, items, claims)
+        started = _start_deferred_imports()
+        with short_switch_interval() if started else contextlib.nullcontext():  # (see thread_map)
+            taken = _take(func, items, claims)
         while children:
             taken += children.pop(0).result()
         for k, value in taken:
@@ -509,6 +511,9 @@ def import_in_background(module: str, *, after_fork: bool = False) -> threading.
     return thread
 
 
-def _start_deferred_imports() -> None:
+def _start_deferred_imports() -> bool:
+    """Start the imports `import_in_background` deferred; whether there were any."""
+    started = bool(_deferred)
     while _deferred:
         import_in_background(_deferred.pop(0))
+    return started
