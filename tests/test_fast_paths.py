@@ -440,6 +440,7 @@ def test_a_shared_forked_result_reaches_every_process_forked_after_it(forking):
     pid, total = receiver.result()
     assert pid != os.getpid() and total == float(payload.sum() * 2.0)
     np.testing.assert_array_equal(shared.result(), payload * 2.0)
+    assert not shared.result().flags.writeable  # a view of the shared file's pages, not a copy
     assert shared.pid is None  # reaped by this process, which started it
     assert fork_call(lambda: float(shared.result()[-1])).result() == payload[-1] * 2.0  # inherited
 

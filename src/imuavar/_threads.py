@@ -218,10 +218,8 @@ class SharedForked(Forked):
                 self.cancel()
                 raise
             payload = None
-            size = os.fstat(self._store).st_size
-            if size:
-                with mmap.mmap(self._store, size, access=mmap.ACCESS_READ) as view, suppress(Exception):
-                    payload = pickle.loads(view)  # (a stream cut short by a dying child: no result)
+            with suppress(Exception):  # (nothing, or a file cut short by a dying child: no result)
+                payload = _read_shared(self._store)
             status = self._close()
             if payload is None:  # kept, as a result is: every later call raises it too
                 payload = (False, RuntimeError("a forked worker process ended without a result"
@@ -307,7 +305,7 @@ def fork_call(func: Callable[[], Any], shared: bool = False) -> Forked:
             if store is None:
                 _child_run(func, write_end)
             else:
-                _child_run(func, os.dup(store))  # the pipe stays open until this process exits
+                _child_run(func, os.dup(store), shared=True)  # the pipe stays open until this process exits
             code = 0
         finally:
             os._exit(code)
@@ -335,9 +333,10 @@ def _die_with(parent: int) -> None:
         os._exit(1)
 
 
-def _child_run(func: Callable[[], Any], write_end: int) -> None:
-    """A forked child's work (`fork_call`): its result streamed to the pipe (or the shared file), or the
-    exception it raised (its text, with the child's traceback, where the exception itself cannot be sent)."""
+def _child_run(func: Callable[[], Any], write_end: int, shared: bool = False) -> None:
+    """A forked child's work (`fork_call`): its result streamed to the pipe (or laid out in the shared file,
+    `_write_shared`), or the exception it raised (its text, with the child's traceback, where the exception
+    itself cannot be sent)."""
     with os.fdopen(write_end, "wb") as pipe:
         try:
             result = func()
@@ -349,9 +348,49 @@ def _child_run(func: Callable[[], Any], write_end: int) -> None:
                 text = "".join(traceback.format_exception(exc)).rstrip()
                 message = pickle.dumps((False, RuntimeError(f"{type(exc).__name__}: {exc} (in a forked worker "
                                                             f"process:\n{text})")))
-            pipe.write(message)
+            if shared:
+                _write_shared(pipe, pickle.loads(message))
+            else:
+                pipe.write(message)
             return
-        pickle.dump((True, result), pipe, protocol=5)  # streamed: no second copy of a large result
+        if shared:
+            _write_shared(pipe, (True, result))
+        else:
+            pickle.dump((True, result), pipe, protocol=5)  # streamed: no second copy of a large result
+
+
+_HEADER = struct.Struct("<QQ")  # the shared file's pickle length and buffer count; then each buffer's place
+_ALIGN = 64
+
+
+def _write_shared(file, value) -> None:
+    """``value`` into a shared file (`SharedForked`): its pickle with the large arrays' memory out of band,
+    each at an aligned offset, so that a receiver maps them instead of copying them (`_read_shared`)."""
+    buffers: list[pickle.PickleBuffer] = []
+    main = pickle.dumps(value, protocol=5, buffer_callback=buffers.append)
+    raws = [b.raw() for b in buffers]
+    offset = _HEADER.size * (1 + len(raws)) + len(main)
+    places = []
+    for raw in raws:
+        offset = -(-offset // _ALIGN) * _ALIGN
+        places.append((offset, raw.nbytes))
+        offset += raw.nbytes
+    file.write(_HEADER.pack(len(main), len(raws)) + b"".join(_HEADER.pack(*p) for p in places) + main)
+    for (at, _), raw in zip(places, raws, strict=True):
+        file.seek(at)
+        file.write(raw)
+
+
+def _read_shared(fd: int):
+    """What `_write_shared` wrote: its arrays are read-only views of the file's pages, mapped, not copied (the
+    mapping lives as long as they do)."""
+    view = memoryview(mmap.mmap(fd, os.fstat(fd).st_size, access=mmap.ACCESS_READ))
+    n_main, n_buffers = _HEADER.unpack_from(view, 0)
+    places = [_HEADER.unpack_from(view, _HEADER.size * (1 + k)) for k in range(n_buffers)]
+    start = _HEADER.size * (1 + n_buffers)
+    if any(at + size > view.nbytes for at, size in places) or start + n_main > view.nbytes:
+        raise EOFError("the shared file is cut short")
+    return pickle.loads(view[start:start + n_main], buffers=[view[at:at + size] for at, size in places])
 
 
 def forked_map(func: Callable[[Any], Any], items, workers: int) -> list:
