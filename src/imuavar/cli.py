@@ -392,5 +392,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     return 0
 
 
+def console() -> int:
+    """The ``imuavar`` command and ``python -m imuavar``: `main`, then an exit without the collector's last walk
+    over every object the run made (`gc.freeze`: nothing is left to collect in a process that is ending; that
+    walk took 0.3-0.5 s after ``imuavar analyze mpu9250-sim``)."""
+    import gc
+
+    code = main()
+    gc.freeze()
+    return code
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(console())
