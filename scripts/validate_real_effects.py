@@ -18,7 +18,8 @@ over the interval's half on its side: its median (a bias) and robust spread (int
 Targets (issue 11): median N within 3 %, B within 15 %, K within 30 %, coverage 60-76 %.
 
 Usage: ``make validate-real`` or ``python scripts/validate_real_effects.py [--seeds 40] [--random 80]
-[--n 1000000] [--jobs 2] [--out figures/...] [--from-raw]``
+[--first-seed 0] [--n 1000000] [--jobs 2] [--out figures/...] [--from-raw]``; ``--first-seed`` starts every
+scenario's seeds there (fresh records for confirming a choice made on the committed seeds 0-39 / 0-79)
 """
 
 from __future__ import annotations
@@ -169,6 +170,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=40, help="records per single-effect scenario")
     parser.add_argument("--random", type=int, default=80, help="records of random combinations")
+    parser.add_argument("--first-seed", type=int, default=0, help="first seed of every scenario")
     parser.add_argument("--n", type=int, default=1_000_000)
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--only", default=None, help="comma-separated scenario names")
@@ -181,9 +183,9 @@ def main(argv: list[str] | None = None) -> int:
         _write(summarise(pd.read_csv(raw_path)), args.out)
         return 0
     names = list(scenarios()) if args.only is None else args.only.split(",")
-    tasks = [(name, seed, args.n) for name in names if name != "random" for seed in range(args.seeds)]
+    tasks = [(name, seed, args.n) for name in names if name != "random" for seed in range(args.first_seed, args.first_seed + args.seeds)]
     if args.only is None or "random" in names:
-        tasks += [("random", seed, args.n) for seed in range(args.random)]
+        tasks += [("random", seed, args.n) for seed in range(args.first_seed, args.first_seed + args.random)]
     t0 = time.time()
     rows: list[dict] = []
     with ProcessPoolExecutor(max_workers=args.jobs, initializer=_single_thread) as pool:
