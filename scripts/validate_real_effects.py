@@ -183,7 +183,8 @@ def main(argv: list[str] | None = None) -> int:
         _write(summarise(pd.read_csv(raw_path)), args.out)
         return 0
     names = list(scenarios()) if args.only is None else args.only.split(",")
-    tasks = [(name, seed, args.n) for name in names if name != "random" for seed in range(args.first_seed, args.first_seed + args.seeds)]
+    seeds = range(args.first_seed, args.first_seed + args.seeds)
+    tasks = [(name, seed, args.n) for name in names if name != "random" for seed in seeds]
     if args.only is None or "random" in names:
         tasks += [("random", seed, args.n) for seed in range(args.first_seed, args.first_seed + args.random)]
     t0 = time.time()
