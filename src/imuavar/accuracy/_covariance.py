@@ -80,7 +80,7 @@ def _lag_nodes(mi: int, mj: int, ni: int, nj: int, si: int, sj: int, long_range:
             runs[-1][1] = max(runs[-1][1], last)
         else:
             runs.append([first, last])
-    exact = np.concatenate([np.arange(first, last + 1) for first, last in runs]) if runs else np.zeros(0, np.int64)
+    exact = np.concatenate([np.arange(first, last + 1) for first, last in runs])  # (lag 0's window is in range)
     # gaps: maximal runs of lattice indices in [z_lo, z_hi] not in `exact`, in order
     gaps, before = [], z_lo - 1
     for first, last in runs:
