@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 
 import numpy as np
@@ -280,3 +281,34 @@ def test_prefetched_kernel_is_the_one_the_covariance_then_uses(overlapping):
     cov = avar_covariance(m, n, fs, overlapping=overlapping, N=1e-3, B=1e-4)  # with B: the long-range kernel
     assert (built[0], _KERNELS.misses, _KERNELS.hits - built[1]) == (1, 1, 1)
     np.testing.assert_allclose(np.diag(cov) > 0, True)
+
+
+@pytest.mark.parametrize("mi, mj, ni, nj, overlapping", [
+    (6, 9, 400, 300, False), (4, 10, 700, 250, False),  # the standard estimator's coarse lattices, g = 3 and 2
+    (100, 499, 801, 3, True),  # the last size of a 1,000-sample record: the lowest breakpoints' windows below its lags
+    (499, 499, 1, 1, True),  # one difference each (998 samples): a single lag, h = 0
+])
+def test_lag_nodes_reproduce_the_lattice_sum_they_stand_for(mi, mj, ni, nj, overlapping):
+    """The lags of a pair lie on the lattice g Z (g = gcd(s_i, s_j), steps s = 1 overlapping, s = m standard)
+    with multiplicity count(h) = (g / (s_i s_j)) * overlap(h) (`_lag_nodes`); its nodes must reproduce that
+    lattice sum of a smooth f: exactly over the windows summed point by point, and over the long stretches
+    (several Gauss-Legendre gaps in one pair) to within the midpoint rule's error, bounded by
+    g**2 / 24 * sum |F''| over the lattice (F = count * f, its second difference at the lattice's step)."""
+    from imuavar.accuracy._covariance import _TAIL, _lag_nodes
+
+    si, sj = (1, 1) if overlapping else (mi, mj)
+    g = math.gcd(si, sj)
+    h, weight = _lag_nodes(mi, mj, ni, nj, si, sj, True)
+
+    def f(lag):  # smooth, slowly varying on the lattice (scale 300 lags), no kink of its own
+        return 1.0 / (1.0 + ((lag - 40.0) / 300.0) ** 2)
+
+    bps = [p * mi - q * mj for p in range(3) for q in range(3)]
+    lo = max(-(ni - 1) * si, min(bps) - _TAIL * (mi + mj))
+    hi = min((nj - 1) * sj, max(bps) + _TAIL * (mi + mj))
+    lattice = np.arange(-(-lo // g), hi // g + 1) * float(g)
+    count = (g / (si * sj)) * np.clip(np.minimum(ni * si, nj * sj - lattice) - np.maximum(0.0, -lattice), 0, None)
+    F = count * f(lattice)
+    bound = g**2 / 24 * np.sum(np.abs(np.diff(F, 2)) / g**2)
+    assert bound < 1e-4 * F.sum()  # the test's own premise: the midpoint rule is close here
+    assert abs(np.sum(weight * f(h)) - F.sum()) <= 2 * bound
