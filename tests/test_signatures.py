@@ -6,6 +6,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from imuavar import allan_variance
 from imuavar.checks import find_spikes, gravity_check, remove_spikes
@@ -86,3 +88,13 @@ def test_gravity_check_names_the_unit():
     assert not in_g.ok and "--units accel=g" in in_g.describe()
     in_mg = gravity_check(0.0 * g, 0.0 * g, 1000.0 * g)
     assert "--units accel=mg" in in_mg.describe()
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.floats(min_value=0.0, max_value=1e300, allow_nan=False), min_size=1, max_size=60))
+def test_the_background_median_is_numpys_to_the_bit(values):
+    """`_background` takes ~1,400 medians per axis with its own `_median`: the same number as np.median."""
+    from imuavar.signatures import _median
+
+    x = np.array(values)
+    assert _median(x) == np.median(x)

@@ -108,6 +108,16 @@ def _periodogram(y: np.ndarray, fs: float) -> tuple[np.ndarray, np.ndarray]:
     return np.arange(1, power.size) * (fs / n), power[1:]
 
 
+def _median(x: np.ndarray) -> float:
+    """``np.median`` of a finite 1-D array, to the bit, without its general machinery (it is called once per
+    background centre, about 1,400 times per axis): the middle order statistic, or the mean of the middle two."""
+    half = x.size // 2
+    if x.size % 2:
+        return float(np.partition(x, half)[half])
+    part = np.partition(x, (half - 1, half))
+    return float((part[half - 1] + part[half]) / 2.0)
+
+
 def _background(freqs: np.ndarray, power: np.ndarray) -> np.ndarray:
     """Running median over +-20 % of each frequency (log-spaced centres every 1 %, interpolated), as a mean:
     a periodogram bin of a smooth spectrum is exponential, whose median is ln 2 of its mean."""
@@ -120,7 +130,7 @@ def _background(freqs: np.ndarray, power: np.ndarray) -> np.ndarray:
         seg = power[a:max(b, a + 1)]
         if seg.size > 4001:
             seg = seg[:: seg.size // 4001 + 1]
-        med[i] = np.median(seg)
+        med[i] = _median(seg)
     med = np.maximum(med, np.finfo(float).tiny)
     return np.exp(np.interp(log_f, centres, np.log(med))) / math.log(2.0)
 
