@@ -532,3 +532,33 @@ def test_forked_processes_leave_the_objects_they_share_out_of_their_collections(
         assert gc.get_freeze_count() > 0  # the caller's freeze is left as it was (not undone)
     finally:
         gc.unfreeze()
+
+
+@linux_only
+@pytest.mark.parametrize("shared", [False, True])
+def test_an_interrupt_that_arrives_during_the_fork_leaves_no_child_behind(monkeypatch, forking, shared):
+    """Interrupts are held back during the fork and arrive as it returns: the child just forked is then stopped
+    and reaped, not lost with its pid (a process left running, then a zombie, and its pipe's end open here)."""
+    import signal
+    import threading
+    import time
+
+    from imuavar import _threads
+
+    real_fork, forked = os.fork, []
+
+    def fork_with_an_interrupt():  # a Ctrl-C pressed while the fork runs: pending until the mask is restored
+        pid = real_fork()
+        if pid:
+            forked.append(pid)  # (to this thread: another would take a signal sent to the process at once)
+            signal.pthread_kill(threading.main_thread().ident, signal.SIGINT)
+        return pid
+
+    monkeypatch.setattr(_threads.os, "fork", fork_with_an_interrupt)
+    before = len(os.listdir("/proc/self/fd"))
+    with pytest.raises(KeyboardInterrupt):
+        _threads.fork_call(lambda: time.sleep(60), shared=shared)
+    monkeypatch.setattr(_threads.os, "fork", real_fork)
+    assert len(os.listdir("/proc/self/fd")) == before
+    with pytest.raises(ProcessLookupError):  # stopped and reaped: no such process, not even a zombie
+        os.kill(forked[0], 0)

@@ -309,9 +309,14 @@ def fork_call(func: Callable[[], Any], shared: bool = False) -> Forked:
             code = 0
         finally:
             os._exit(code)
-    signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
     os.close(write_end)
-    return Forked(pid, read_end) if store is None else SharedForked(pid, read_end, store)
+    forked = Forked(pid, read_end) if store is None else SharedForked(pid, read_end, store)
+    try:  # an interrupt held back during the fork arrives here: the child is stopped, not lost with its pid
+        signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
+    except BaseException:
+        forked.cancel()
+        raise
+    return forked
 
 
 def _anonymous_file() -> int:
