@@ -454,7 +454,7 @@ class _Claims:
     its lock, so a read of one token returns a whole one; an empty pipe reads as its end)."""
 
     _TOKEN = struct.Struct("<qq")  # (first, past-last) item of a run
-    _MAX_TOKENS = 4096  # 64 KiB, the smallest capacity a pipe has: written before anyone reads
+    _MAX_TOKENS = 256  # 4 KiB, one page: the least a pipe holds (Linux shrinks pipes to it when short of pages)
 
     def __init__(self, n_items: int):
         per_token = -(-n_items // self._MAX_TOKENS)
