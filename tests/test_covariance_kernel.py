@@ -277,3 +277,117 @@ def test_prefetched_kernel_is_the_one_the_covariance_then_uses(overlapping):
     cov = avar_covariance(m, n, fs, overlapping=overlapping, N=1e-3, B=1e-4)  # with B: the long-range kernel
     assert (built[0], _KERNELS.misses, _KERNELS.hits - built[1]) == (1, 1, 1)
     np.testing.assert_allclose(np.diag(cov) > 0, True)
+
+
+def _cache_key(m, n, overlapping=True, long_range=True):
+    """A `_KernelCache` key as `avar_covariance` forms it: sizes, their numbers of differences, n, fs, flags."""
+    m = np.asarray(m)
+    n_terms = (n - 2 * m + 1) if overlapping else (n // m - 1)
+    return tuple(m.tolist()), tuple(n_terms.tolist()), n, FS, overlapping, long_range
+
+
+def test_kernel_cache_builds_each_grid_once_and_keeps_the_last_used():
+    # `_KernelCache`: a kernel by grid, built once (a miss) and returned from the cache (a hit, also right after
+    # its build), the `size` most recently used kept; `cache_clear` (the name by which the mutation runs' plugin
+    # empties caches) forgets them and the counts
+    from imuavar.accuracy._covariance import _CovarianceKernel, _KernelCache
+
+    cache = _KernelCache(size=2)
+    keys = [_cache_key([1, 2, 4], n) for n in (200, 201, 202)]
+    first = cache.get(keys[0])
+    assert cache.get(keys[0]) is first and (cache.misses, cache.hits) == (1, 2)
+    second = cache.get(keys[1])
+    assert cache.get(keys[0]) is first  # now the most recently used of the two
+    cache.get(keys[2])  # a third grid: the least recently used one (keys[1]) goes
+    assert (cache.misses, cache.hits) == (3, 5)
+    assert cache.get(keys[0]) is first and cache.get(keys[2]) is cache.get(keys[2])
+    assert (cache.misses, cache.hits) == (3, 8)
+    assert cache.get(keys[1]) is not second and cache.misses == 4
+    m, n_terms, n, fs, overlapping, long_range = keys[1]
+    c = np.array([1e-4, 1e-3, 1e-4, 1e-5])
+    built = _CovarianceKernel.build(np.array(m), np.array(n_terms), n, fs, overlapping, long_range)
+    np.testing.assert_array_equal(cache.get(keys[1]).covariance(c, 1e-6, (1e-4, 0.3)),
+                                  built.covariance(c, 1e-6, (1e-4, 0.3)))
+    cache.cache_clear()
+    assert (cache.misses, cache.hits) == (0, 0)
+    assert cache.get(keys[0]) is not first and (cache.misses, cache.hits) == (1, 1)
+
+
+@pytest.mark.parametrize("fork", [False, True, "fails"])
+@pytest.mark.parametrize("how", ["task", "clear"])
+def test_a_kernel_build_no_one_began_is_dropped_and_its_fork_stopped(monkeypatch, fork, how):
+    # A task's build dropped before it ran (`_KernelTask.cancel`, or `_KernelCache.clear`) leaves nothing pending:
+    # its forked process (if one could be forked) is killed and reaped, a waiter is released, the grid can be
+    # asked for again, and the dropped task, called late, builds nothing. A build that has run is not undone by a
+    # late cancel.
+    import sys
+
+    from imuavar import _threads
+    from imuavar.accuracy._covariance import _KernelCache
+
+    if fork and not sys.platform.startswith("linux"):
+        pytest.skip("fork_call forks on Linux only")
+    cache, key = _KernelCache(), _cache_key([1, 2, 4], 200)
+    with monkeypatch.context() as patch:
+        if fork == "fails":  # no process to be had: the task builds here
+            patch.setattr(_threads.os, "fork", lambda: (_ for _ in ()).throw(OSError(11, "Resource unavailable")))
+        tasks = cache.tasks(key, fork=bool(fork))
+        assert len(tasks) == 1 and cache.tasks(key, fork=bool(fork)) == []  # being built: no second task
+    build = tasks[0].build
+    assert (build.forked is not None) == (fork is True)
+    tasks[0].cancel() if how == "task" else cache.clear()
+    assert build.done.is_set() and (build.forked is None or build.forked.pid is None)
+    tasks[0]()
+    assert (cache.misses, cache.hits) == (0, 0)
+    again = cache.tasks(key, fork=fork is True)
+    assert len(again) == 1
+    again[0]()
+    again[0].cancel()
+    assert cache.get(key) is not None and (cache.misses, cache.hits) == (1, 1)  # built by the task, then found
+
+
+@pytest.mark.parametrize("overlapping", [True, False])
+def test_a_forked_build_is_the_kernel_of_its_estimator(overlapping):
+    # the kernel a task receives from its forked process is the one avar_covariance builds here, for either
+    # estimator (with B: the long-range kernel the tasks build), and avar_covariance then finds it built
+    import sys
+
+    from imuavar.accuracy import _covariance
+
+    if not sys.platform.startswith("linux"):
+        pytest.skip("fork_call forks on Linux only")
+    m, n, terms = [1, 2, 4, 8], 300, dict(N=1e-3, B=1e-4, overlapping=overlapping)
+    _covariance._KERNELS.clear()
+    reference = avar_covariance(m, n, FS, **terms)
+    _covariance._KERNELS.clear()
+    (task,) = _covariance.kernel_tasks(m, n, FS, overlapping=overlapping, fork=True)
+    task()
+    np.testing.assert_array_equal(avar_covariance(m, n, FS, **terms), reference)
+    assert (_covariance._KERNELS.misses, _covariance._KERNELS.hits) == (1, 1)
+
+
+def test_the_prefetch_thread_is_one_of_the_packages_own(monkeypatch):
+    # `imuavar._threads.can_fork` forks beside the package's own threads only, those named "imuavar-...": a
+    # kernel built on its thread (`prefetch_kernel`) must not keep the axes' work from forked processes
+    import threading
+
+    from imuavar import _threads
+    from imuavar.accuracy import _covariance
+
+    release, build = threading.Event(), _covariance._CovarianceKernel.build.__func__
+
+    def held(cls, *args, **kwargs):
+        release.wait(30)
+        return build(cls, *args, **kwargs)
+
+    monkeypatch.setattr(_covariance._CovarianceKernel, "build", classmethod(held))
+    _covariance._KERNELS.clear()
+    could = _threads.can_fork()
+    thread = _covariance.prefetch_kernel([1, 2, 4], 200, FS)
+    try:
+        assert thread.is_alive() and thread.name.startswith("imuavar-")
+        assert _threads.can_fork() == could
+    finally:
+        release.set()
+        thread.join()
+    assert _covariance._KERNELS.misses == 1
