@@ -391,3 +391,24 @@ def test_the_prefetch_thread_is_one_of_the_packages_own(monkeypatch):
         release.set()
         thread.join()
     assert _covariance._KERNELS.misses == 1
+
+
+def test_a_failed_kernel_build_is_reported_to_the_caller_and_not_kept(monkeypatch):
+    # A build that fails in a task is kept for the fit (no kernel cached, nothing left pending); the fit asking
+    # for the kernel builds it itself and raises what went wrong; once the cause is gone the kernel is built.
+    from imuavar.accuracy import _covariance
+
+    build = _covariance._CovarianceKernel.build
+
+    def fails(*args, **kwargs):
+        raise MemoryError("no room for the lag nodes")
+
+    cache, key = _covariance._KernelCache(), _cache_key([1, 2, 4], 200)
+    monkeypatch.setattr(_covariance._CovarianceKernel, "build", fails)
+    (task,) = cache.tasks(key)
+    task()  # (a task never raises: its failure is the fit's to report)
+    assert cache.misses == 0 and len(cache.tasks(key)) == 1  # not built, not pending: a new task is made
+    with pytest.raises(MemoryError, match="^no room for the lag nodes$"):
+        cache.get(key)
+    monkeypatch.setattr(_covariance._CovarianceKernel, "build", build)
+    assert cache.get(key) is not None and cache.misses == 1
