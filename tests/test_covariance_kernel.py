@@ -145,6 +145,9 @@ def test_covariance_sizes_at_the_limits_and_errors():
     # the largest cluster size of 120 samples is 59 (two clusters need 2 m + 1 <= 120 phase points)
     exact = _exact_cov_terms(np.array([59]), 120, True, lambda t: _structure(t, N=0.3))
     np.testing.assert_allclose(avar_covariance([59], 120, FS, N=0.3), exact, rtol=1e-9)
+    # the standard estimator has a single difference there (120 // 59 - 1): its one lag is the whole sum
+    exact = _exact_cov_terms(np.array([59]), 120, False, lambda t: _structure(t, N=0.3))
+    np.testing.assert_allclose(avar_covariance([59], 120, FS, overlapping=False, N=0.3), exact, rtol=1e-9)
     for m in ([60], [0, 3], [], [[1, 2]]):
         with pytest.raises(ValueError) as err:
             avar_covariance(m, 120, FS, N=0.3)
