@@ -415,3 +415,12 @@ def test_a_failed_kernel_build_is_reported_to_the_caller_and_not_kept(monkeypatc
         cache.get(key)
     monkeypatch.setattr(_covariance._CovarianceKernel, "build", build)
     assert cache.get(key) is not None and cache.misses == 1
+
+
+def test_every_lag_between_the_exact_windows_is_summed():
+    # Overlapping cluster sizes of 64-67 samples put their breakpoints 64-67 lags apart, so between two exactly
+    # summed windows (32 lags each side) lie 0, 1, 2 or 3 lags (`_lag_nodes`' gaps): each one must be summed.
+    # Q, N and K: the lattice sum itself, to rounding.
+    m, n, terms = np.array([64, 65, 66, 67]), 600, {"Q": 0.05, "N": 0.3, "K": 0.05}
+    exact = _lattice_cov(m, n, True, lambda t: _structure(t, **terms))
+    np.testing.assert_allclose(avar_covariance(m, n, FS, overlapping=True, **terms), exact, rtol=1e-8)
