@@ -146,6 +146,9 @@ def test_covariance_sizes_at_the_limits_and_errors():
     # the largest cluster size of 120 samples is 59 (two clusters need 2 m + 1 <= 120 phase points)
     exact = _exact_cov_terms(np.array([59]), 120, True, lambda t: _structure(t, N=0.3))
     np.testing.assert_allclose(avar_covariance([59], 120, FS, N=0.3), exact, rtol=1e-9)
+    # the standard estimator has a single difference there (120 // 59 - 1): its one lag is the whole sum
+    exact = _exact_cov_terms(np.array([59]), 120, False, lambda t: _structure(t, N=0.3))
+    np.testing.assert_allclose(avar_covariance([59], 120, FS, overlapping=False, N=0.3), exact, rtol=1e-9)
     for m in ([60], [0, 3], [], [[1, 2]]):
         with pytest.raises(ValueError) as err:
             avar_covariance(m, 120, FS, N=0.3)
@@ -312,3 +315,147 @@ def test_lag_nodes_reproduce_the_lattice_sum_they_stand_for(mi, mj, ni, nj, over
     bound = g**2 / 24 * np.sum(np.abs(np.diff(F, 2)) / g**2)
     assert bound < 1e-4 * F.sum()  # the test's own premise: the midpoint rule is close here
     assert abs(np.sum(weight * f(h)) - F.sum()) <= 2 * bound
+
+
+def _cache_key(m, n, overlapping=True, long_range=True):
+    """A `_KernelCache` key as `avar_covariance` forms it: sizes, their numbers of differences, n, fs, flags."""
+    m = np.asarray(m)
+    n_terms = (n - 2 * m + 1) if overlapping else (n // m - 1)
+    return tuple(m.tolist()), tuple(n_terms.tolist()), n, FS, overlapping, long_range
+
+
+def test_kernel_cache_builds_each_grid_once_and_keeps_the_last_used():
+    # `_KernelCache`: a kernel by grid, built once (a miss) and returned from the cache (a hit, also right after
+    # its build), the `size` most recently used kept; `cache_clear` (the name by which the mutation runs' plugin
+    # empties caches) forgets them and the counts
+    from imuavar.accuracy._covariance import _CovarianceKernel, _KernelCache
+
+    cache = _KernelCache(size=2)
+    keys = [_cache_key([1, 2, 4], n) for n in (200, 201, 202)]
+    first = cache.get(keys[0])
+    assert cache.get(keys[0]) is first and (cache.misses, cache.hits) == (1, 2)
+    second = cache.get(keys[1])
+    assert cache.get(keys[0]) is first  # now the most recently used of the two
+    cache.get(keys[2])  # a third grid: the least recently used one (keys[1]) goes
+    assert (cache.misses, cache.hits) == (3, 5)
+    assert cache.get(keys[0]) is first and cache.get(keys[2]) is cache.get(keys[2])
+    assert (cache.misses, cache.hits) == (3, 8)
+    assert cache.get(keys[1]) is not second and cache.misses == 4
+    m, n_terms, n, fs, overlapping, long_range = keys[1]
+    c = np.array([1e-4, 1e-3, 1e-4, 1e-5])
+    built = _CovarianceKernel.build(np.array(m), np.array(n_terms), n, fs, overlapping, long_range)
+    np.testing.assert_array_equal(cache.get(keys[1]).covariance(c, 1e-6, (1e-4, 0.3)),
+                                  built.covariance(c, 1e-6, (1e-4, 0.3)))
+    cache.cache_clear()
+    assert (cache.misses, cache.hits) == (0, 0)
+    assert cache.get(keys[0]) is not first and (cache.misses, cache.hits) == (1, 1)
+
+
+@pytest.mark.parametrize("fork", [False, True, "fails"])
+@pytest.mark.parametrize("how", ["task", "clear"])
+def test_a_kernel_build_no_one_began_is_dropped_and_its_fork_stopped(monkeypatch, fork, how):
+    # A task's build dropped before it ran (`_KernelTask.cancel`, or `_KernelCache.clear`) leaves nothing pending:
+    # its forked process (if one could be forked) is killed and reaped, a waiter is released, the grid can be
+    # asked for again, and the dropped task, called late, builds nothing. A build that has run is not undone by a
+    # late cancel.
+    import sys
+
+    from imuavar import _threads
+    from imuavar.accuracy._covariance import _KernelCache
+
+    if fork and not sys.platform.startswith("linux"):
+        pytest.skip("fork_call forks on Linux only")
+    cache, key = _KernelCache(), _cache_key([1, 2, 4], 200)
+    with monkeypatch.context() as patch:
+        if fork == "fails":  # no process to be had: the task builds here
+            patch.setattr(_threads.os, "fork", lambda: (_ for _ in ()).throw(OSError(11, "Resource unavailable")))
+        tasks = cache.tasks(key, fork=bool(fork))
+        assert len(tasks) == 1 and cache.tasks(key, fork=bool(fork)) == []  # being built: no second task
+    build = tasks[0].build
+    assert (build.forked is not None) == (fork is True)
+    tasks[0].cancel() if how == "task" else cache.clear()
+    assert build.done.is_set() and (build.forked is None or build.forked.pid is None)
+    tasks[0]()
+    assert (cache.misses, cache.hits) == (0, 0)
+    again = cache.tasks(key, fork=fork is True)
+    assert len(again) == 1
+    again[0]()
+    again[0].cancel()
+    assert cache.get(key) is not None and (cache.misses, cache.hits) == (1, 1)  # built by the task, then found
+
+
+@pytest.mark.parametrize("overlapping", [True, False])
+def test_a_forked_build_is_the_kernel_of_its_estimator(overlapping):
+    # the kernel a task receives from its forked process is the one avar_covariance builds here, for either
+    # estimator (with B: the long-range kernel the tasks build), and avar_covariance then finds it built
+    import sys
+
+    from imuavar.accuracy import _covariance
+
+    if not sys.platform.startswith("linux"):
+        pytest.skip("fork_call forks on Linux only")
+    m, n, terms = [1, 2, 4, 8], 300, dict(N=1e-3, B=1e-4, overlapping=overlapping)
+    _covariance._KERNELS.clear()
+    reference = avar_covariance(m, n, FS, **terms)
+    _covariance._KERNELS.clear()
+    (task,) = _covariance.kernel_tasks(m, n, FS, overlapping=overlapping, fork=True)
+    task()
+    np.testing.assert_array_equal(avar_covariance(m, n, FS, **terms), reference)
+    assert (_covariance._KERNELS.misses, _covariance._KERNELS.hits) == (1, 1)
+
+
+def test_the_prefetch_thread_is_one_of_the_packages_own(monkeypatch):
+    # `imuavar._threads.can_fork` forks beside the package's own threads only, those named "imuavar-...": a
+    # kernel built on its thread (`prefetch_kernel`) must not keep the axes' work from forked processes
+    import threading
+
+    from imuavar import _threads
+    from imuavar.accuracy import _covariance
+
+    release, build = threading.Event(), _covariance._CovarianceKernel.build.__func__
+
+    def held(cls, *args, **kwargs):
+        release.wait(30)
+        return build(cls, *args, **kwargs)
+
+    monkeypatch.setattr(_covariance._CovarianceKernel, "build", classmethod(held))
+    _covariance._KERNELS.clear()
+    could = _threads.can_fork()
+    thread = _covariance.prefetch_kernel([1, 2, 4], 200, FS)
+    try:
+        assert thread.is_alive() and thread.name.startswith("imuavar-")
+        assert _threads.can_fork() == could
+    finally:
+        release.set()
+        thread.join()
+    assert _covariance._KERNELS.misses == 1
+
+
+def test_a_failed_kernel_build_is_reported_to_the_caller_and_not_kept(monkeypatch):
+    # A build that fails in a task is kept for the fit (no kernel cached, nothing left pending); the fit asking
+    # for the kernel builds it itself and raises what went wrong; once the cause is gone the kernel is built.
+    from imuavar.accuracy import _covariance
+
+    build = _covariance._CovarianceKernel.build
+
+    def fails(*args, **kwargs):
+        raise MemoryError("no room for the lag nodes")
+
+    cache, key = _covariance._KernelCache(), _cache_key([1, 2, 4], 200)
+    monkeypatch.setattr(_covariance._CovarianceKernel, "build", fails)
+    (task,) = cache.tasks(key)
+    task()  # (a task never raises: its failure is the fit's to report)
+    assert cache.misses == 0 and len(cache.tasks(key)) == 1  # not built, not pending: a new task is made
+    with pytest.raises(MemoryError, match="^no room for the lag nodes$"):
+        cache.get(key)
+    monkeypatch.setattr(_covariance._CovarianceKernel, "build", build)
+    assert cache.get(key) is not None and cache.misses == 1
+
+
+def test_every_lag_between_the_exact_windows_is_summed():
+    # Overlapping cluster sizes of 64-67 samples put their breakpoints 64-67 lags apart, so between two exactly
+    # summed windows (32 lags each side) lie 0, 1, 2 or 3 lags (`_lag_nodes`' gaps): each one must be summed.
+    # Q, N and K: the lattice sum itself, to rounding.
+    m, n, terms = np.array([64, 65, 66, 67]), 600, {"Q": 0.05, "N": 0.3, "K": 0.05}
+    exact = _lattice_cov(m, n, True, lambda t: _structure(t, **terms))
+    np.testing.assert_allclose(avar_covariance(m, n, FS, overlapping=True, **terms), exact, rtol=1e-8)
