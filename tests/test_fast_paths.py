@@ -541,7 +541,6 @@ def test_an_interrupt_that_arrives_during_the_fork_leaves_no_child_behind(monkey
     and reaped, not lost with its pid (a process left running, then a zombie, and its pipe's end open here)."""
     import signal
     import threading
-    import time
 
     from imuavar import _threads
 
@@ -553,6 +552,18 @@ def test_an_interrupt_that_arrives_during_the_fork_leaves_no_child_behind(monkey
             forked.append(pid)  # (to this thread: another would take a signal sent to the process at once)
             signal.pthread_kill(threading.main_thread().ident, signal.SIGINT)
         return pid
+
+    if threading.current_thread() is not threading.main_thread():
+        pytest.skip("signal handlers are set from the main thread only")
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)  # (a test runner may handle SIGINT itself)
+    try:
+        _interrupt_during_fork(monkeypatch, _threads, fork_with_an_interrupt, real_fork, forked, shared)
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _interrupt_during_fork(monkeypatch, _threads, fork_with_an_interrupt, real_fork, forked, shared):
+    import time
 
     monkeypatch.setattr(_threads.os, "fork", fork_with_an_interrupt)
     before = len(os.listdir("/proc/self/fd"))
