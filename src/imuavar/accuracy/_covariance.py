@@ -60,7 +60,9 @@ def _lag_nodes(mi: int, mj: int, ni: int, nj: int, si: int, sj: int, long_range:
     negligible there), integrated by 8-point Gauss-Legendre on pieces graded geometrically away from the
     breakpoints (each piece at least as far from the nearest breakpoint as it is long, so the smooth flicker
     and Gauss-Markov covariances converge geometrically: 16 points change no entry by 1e-10). Between
-    breakpoints Cov(d_k, d_l) is a cubic for Q, N and K, so this is exact for them.
+    breakpoints Cov(d_k, d_l) is a cubic for Q, N and K, which Gauss-Legendre integrates exactly; the lattice sum
+    differs from that integral by the midpoint rule's O(g**2 f''), about 1e-5 of an entry at most on the grids
+    measured (tests/MUTATION.md, fifth round).
     """
     g = math.gcd(si, sj)
     bps = sorted({p * mi - q * mj for p in range(3) for q in range(3)})
