@@ -299,8 +299,10 @@ def test_forked_map_stops_and_reaps_its_children_when_this_process_fails(tmp_pat
 
     from imuavar._threads import forked_map
 
-    def task(x):
-        if x == 0:
+    here = os.getpid()
+
+    def task(x):  # (by process, not item: each process takes whichever item is next)
+        if os.getpid() == here:
             while not (tmp_path / "child").exists():
                 time.sleep(0.01)
             raise ValueError("the parent's own share failed")
