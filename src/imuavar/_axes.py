@@ -45,26 +45,27 @@ class AxisProgress:
             self._bar.close()
 
 
-def run_axes(tasks: Sequence[Callable[[], Any]], workers: int, kernel: Sequence[Any] = (), at: int = 0) -> list:
-    """Run every task on ``workers`` processes or threads; return their results in order, without those of
-    the ``kernel`` tasks placed at ``at`` (the covariance kernel's, which return nothing). A kernel task that
-    never ran is cancelled, so that no forked build is left waiting for a reader.
+def run_axes(tasks: Sequence[Callable[[], Any]], workers: int, kernel: Sequence[Any] = ()) -> list:
+    """Run every task on ``workers`` processes or threads; return their results in order.
+
+    ``kernel`` holds the covariance kernel's tasks (`imuavar.accuracy._covariance.kernel_tasks`). On threads
+    they run first, one thread building the kernel while the others begin their axes; in forked processes they
+    are not run at all (each process' first fit receives the kernel's forked build). Either way one that never
+    ran is cancelled at the end, so that no forked build is left waiting for a reader.
 
     Examples
     --------
-    >>> run_axes([lambda: 1, lambda: None, lambda: 3], workers=2, kernel=[None], at=1)
+    >>> run_axes([lambda: 1, lambda: 3], workers=2)
     [1, 3]
     """
     tasks = list(tasks)
     try:
-        mapper = forked_map if workers > 1 and can_fork() else thread_map
-        outcomes = mapper(_call, tasks, workers)
-        del outcomes[at:at + len(kernel)]
-        return outcomes
+        if workers > 1 and can_fork():
+            return forked_map(_call, tasks, workers)
+        return thread_map(_call, [*kernel, *tasks], workers)[len(kernel):]
     finally:
         for task in kernel:
-            if hasattr(task, "cancel"):
-                task.cancel()
+            task.cancel()
 
 
 def _call(task: Callable[[], Any]) -> Any:

@@ -392,15 +392,14 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
                                                   "gap-free segments (--on-gap segments)"))
             deviation = "oadev"
     workers = 1 if lazy else axis_workers(n_rows, len(cols))
-    kernel_task, forked = [], False
+    kernel_task = []
     if method == "wls" and len(segments) <= 1 and grid in ("log", "octave", "decade") and n_rows >= 5:
         # the fits' covariance kernel depends only on the grid, so it is built beside the first axes' checks and
         # AVAR: in a forked process from now on (its Python loop would stall the axis threads), else as the
         # axis threads' first task, or on its own thread beside a single one
         sizes = cluster_sizes(n_rows, grid, per_decade=per_decade)
         if workers > 1:
-            forked = can_fork()
-            kernel_task = kernel_tasks(sizes, n_rows, fs, fork=forked)
+            kernel_task = kernel_tasks(sizes, n_rows, fs, fork=can_fork())
         else:
             prefetch_kernel(sizes, n_rows, fs)
     if lazy:  # the spike search's running median and the spectral-line search need a column in memory
@@ -452,13 +451,9 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
         finally:
             bar.update(1)
 
-    # on its way from a forked process, the kernel's task (receiving it) comes after the first axes: the first
-    # fit to need it receives it (and the task then finds it built); else it is the threads' first task
     tasks = [functools.partial(analyse, j) for j in range(len(cols))]
-    at = workers if forked else 0
-    tasks[at:at] = kernel_task
     tasks += [functools.partial(check, j) for j in range(len(cols))] if apart else []
-    outcomes = run_axes(tasks, workers, kernel_task, at)
+    outcomes = run_axes(tasks, workers, kernel_task)
     if apart:  # each axis' check joined to its outcome
         axes, checks = outcomes[:len(cols)], outcomes[len(cols):]
         outcomes = [(checked, outcome) for checked, (_, outcome) in zip(checks, axes, strict=True)]
