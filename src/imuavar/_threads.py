@@ -166,8 +166,7 @@ class Forked:
             raise
         status = self._reap()
         if not received:
-            raise RuntimeError("a forked worker process ended without a result"
-                               + (f" (exit code {os.waitstatus_to_exitcode(status)})" if status is not None else ""))
+            raise _no_result(status)
         ok, value = payload
         if not ok:
             raise value
@@ -222,9 +221,7 @@ class SharedForked(Forked):
                 payload = _read_shared(self._store)
             status = self._close()
             if payload is None:  # kept, as a result is: every later call raises it too
-                payload = (False, RuntimeError("a forked worker process ended without a result"
-                                               + (f" (exit code {os.waitstatus_to_exitcode(status)})"
-                                                  if status is not None else "")))
+                payload = (False, _no_result(status))
             self._outcome = payload
         ok, value = self._outcome
         if not ok:
@@ -246,6 +243,11 @@ class SharedForked(Forked):
                     os.close(fd)
                 setattr(self, name, None)
         return self._reap() if os.getpid() == self._owner else None
+
+
+def _no_result(status: int | None) -> RuntimeError:
+    return RuntimeError("a forked worker process ended without a result"
+                        + (f" (exit code {os.waitstatus_to_exitcode(status)})" if status is not None else ""))
 
 
 def can_fork() -> bool:
@@ -344,24 +346,23 @@ def _child_run(func: Callable[[], Any], write_end: int, shared: bool = False) ->
     itself cannot be sent)."""
     with os.fdopen(write_end, "wb") as pipe:
         try:
-            result = func()
+            outcome = (True, func())
         except BaseException as exc:  # noqa: BLE001  (every failure goes back to the parent)
-            try:
-                message = pickle.dumps((False, exc))
-                pickle.loads(message)
-            except Exception:  # noqa: BLE001  (an exception that cannot be sent: its text and traceback)
-                text = "".join(traceback.format_exception(exc)).rstrip()
-                message = pickle.dumps((False, RuntimeError(f"{type(exc).__name__}: {exc} (in a forked worker "
-                                                            f"process:\n{text})")))
-            if shared:
-                _write_shared(pipe, pickle.loads(message))
-            else:
-                pipe.write(message)
-            return
+            outcome = (False, _sendable(exc))
         if shared:
-            _write_shared(pipe, (True, result))
+            _write_shared(pipe, outcome)
         else:
-            pickle.dump((True, result), pipe, protocol=5)  # streamed: no second copy of a large result
+            pickle.dump(outcome, pipe, protocol=5)  # streamed: no second copy of a large result
+
+
+def _sendable(exc: BaseException) -> BaseException:
+    """``exc`` if it survives pickling, else a RuntimeError with its text and the child's traceback."""
+    try:
+        pickle.loads(pickle.dumps(exc))
+        return exc
+    except Exception:  # noqa: BLE001  (an exception that cannot be sent)
+        text = "".join(traceback.format_exception(exc)).rstrip()
+        return RuntimeError(f"{type(exc).__name__}: {exc} (in a forked worker process:\n{text})")
 
 
 _HEADER = struct.Struct("<QQ")  # the shared file's pickle length and buffer count; then each buffer's place
