@@ -575,3 +575,22 @@ def _interrupt_during_fork(monkeypatch, _threads, fork_with_an_interrupt, real_f
     assert len(os.listdir("/proc/self/fd")) == before
     with pytest.raises(ProcessLookupError):  # stopped and reaped: no such process, not even a zombie
         os.kill(forked[0], 0)
+
+
+@linux_only
+def test_run_axes_in_processes_leaves_no_kernel_build_pending(monkeypatch, forking):
+    """In forked processes the kernel's task is not run (each process receives the forked build itself); one
+    that no fit of this process claimed is cancelled at the end: its forked child stopped and reaped, nothing
+    left pending in the cache."""
+    from imuavar import _axes
+    from imuavar.accuracy import _covariance
+
+    monkeypatch.setattr(_axes, "can_fork", lambda: True)
+    _covariance._KERNELS.clear()
+    tasks = _covariance.kernel_tasks(np.array([1, 2, 4]), 400, 100.0, fork=True)
+    child = tasks[0].build.forked
+    pid = child.pid
+    assert _axes.run_axes([lambda: 1, lambda: 2], 2, kernel=tasks) == [1, 2]
+    assert not _covariance._KERNELS._building and child.pid is None
+    with pytest.raises(ProcessLookupError):  # reaped: no such process, not even a zombie
+        os.kill(pid, 0)
