@@ -12,14 +12,18 @@ truth (N the filtered and aliased white noise the output carries, `SensorEffects
 
 Per scenario and term: the median relative error (a term not found counts as 100 %), the fraction of fits that
 found it, the coverage of the 68 % intervals (dropped term: [0, upper bound]) with its binomial standard error
-at 68 % (``sqrt(0.68 * 0.32 / n)``: 7.4 % for 40 records, 2.8 % for the 280 pooled ones; 12 records, 13 %, could
-not tell 55 % from 68 %), how often the misfit rule fired, and the z score of the truth, (truth - value)
+at 68 % (``sqrt(0.68 * 0.32 / n)``), how often the misfit rule fired, and the z score of the truth, (truth - value)
 over the interval's half on its side: its median (a bias) and robust spread (intervals too narrow when > 1).
-Targets (issue 11): median N within 3 %, B within 15 %, K within 30 %, coverage 60-76 %.
+The random combinations are also split by whether the record holds a Gauss-Markov hump (the truth's, not the
+fit's): a hump the likelihood-ratio test cannot see is the one effect the curve does not identify.
+Targets (issue 11): median N within 3 %, B within 15 %, K within 30 %, coverage 60-76 %. 160 records per row
+(binomial standard error 3.7 %) make the coverage verdict mean something: a calibrated 68 % interval falls outside
+60-76 % on 160 records with probability 2.7 %, on 40 records with probability 24 % (exact binomial; 27 rows of 40
+would show six or seven failures by chance alone).
 
-Usage: ``make validate-real`` or ``python scripts/validate_real_effects.py [--seeds 40] [--random 80]
+Usage: ``make validate-real`` or ``python scripts/validate_real_effects.py [--seeds 160] [--random 160]
 [--first-seed 0] [--n 1000000] [--jobs 2] [--out figures/...] [--from-raw]``; ``--first-seed`` starts every
-scenario's seeds there (fresh records for confirming a choice made on the committed seeds 0-39 / 0-79)
+scenario's seeds there (fresh records for confirming a choice made on the committed seeds 0-159)
 """
 
 from __future__ import annotations
@@ -127,7 +131,7 @@ def one(task: tuple[str, int, int]) -> list[dict]:
                      "covered": bool(math.isfinite(t.high) and t.low <= true <= t.high),
                      "misfit": fit.misfit.misfit, "tau_min": fit.window.tau_min, "gm": fit.window.gauss_markov,
                      "n_features": len(fit.features.features), "spikes_found": int(spikes.index.size),
-                     "spikes_true": int(rec.spike_index.size)})
+                     "spikes_true": int(rec.spike_index.size), "hump": bool(sensor.noise.gm_sigma > 0)})
     return rows
 
 
@@ -142,10 +146,13 @@ def _z_scores(g: pd.DataFrame) -> np.ndarray:
 
 
 def summarise(raw: pd.DataFrame) -> pd.DataFrame:
-    """One row per scenario and term, plus the pooled single-effect scenarios ("each effect")."""
+    """One row per scenario and term, the random combinations with and without a Gauss-Markov hump, and the
+    pooled single-effect scenarios ("each effect")."""
     single = raw[~raw["scenario"].isin(["ideal", "random"])].assign(scenario="each effect (pooled)")
+    rand = raw[raw["scenario"] == "random"]
+    split = rand.assign(scenario=np.where(rand["hump"], "random, with a hump", "random, without a hump"))
     rows = []
-    for (name, term), g in pd.concat([raw, single]).groupby(["scenario", "term"], sort=False):
+    for (name, term), g in pd.concat([raw, split, single]).groupby(["scenario", "term"], sort=False):
         med = float(g["rel_error"].median())
         cov = float(g["covered"].mean())
         z = _z_scores(g)
@@ -168,8 +175,8 @@ def _single_thread() -> None:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", type=int, default=40, help="records per single-effect scenario")
-    parser.add_argument("--random", type=int, default=80, help="records of random combinations")
+    parser.add_argument("--seeds", type=int, default=160, help="records per single-effect scenario")
+    parser.add_argument("--random", type=int, default=160, help="records of random combinations")
     parser.add_argument("--first-seed", type=int, default=0, help="first seed of every scenario")
     parser.add_argument("--n", type=int, default=1_000_000)
     parser.add_argument("--jobs", type=int, default=2)
