@@ -124,6 +124,7 @@ def test_auto_fit_gauss_markov_term_by_the_likelihood_ratio_test_or_asked_for():
     without = fit_real(res, None, "deg/s", gauss_markov=False)
     fit, window = real.fit, real.window
     assert window.gauss_markov and not without.window.gauss_markov and window.first == without.window.first == 0
+    assert ("note", "no Gauss-Markov term, as asked for (--gauss-markov off)") in without.findings
     assert window.gm_delta_chi2 == pytest.approx(without.fit.chi2 - fit.chi2, rel=1e-6)
     assert window.gm_delta_chi2 > chi2_isf(0.01, 2)
     assert real.findings == (("note", "a first-order Gauss-Markov term added (likelihood-ratio test: chi2 lower "
@@ -163,7 +164,7 @@ def test_auto_fit_gauss_markov_term_by_the_likelihood_ratio_test_or_asked_for():
     # is no upper bound for its sigma
     plain = _exact_curve(lambda tau: avar_model(tau, fs=EXACT_FS, N=7e-3, K=3e-4))
     forced = fit_real(plain, None, "deg/s", terms=("N", "K"), gauss_markov=True)
-    assert forced.findings == (("note", "a first-order Gauss-Markov term fitted (asked for: gauss_markov=True)"),)
+    assert forced.findings == (("note", "a first-order Gauss-Markov term fitted, as asked for (--gauss-markov on)"),)
     sigma, t_c = forced.fit.terms["GM_sigma"], forced.fit.terms["GM_tau"]
     why = "dropped: the best non-negative fit puts it at 0; [low, high] = [0, 68 % upper bound nan]"
     assert (sigma.unit, sigma.low, sigma.note, t_c.unit, t_c.note) == ("deg/s", 0.0, why, "s", why)
@@ -411,3 +412,33 @@ def test_the_intervals_carry_the_profiled_correlation_times_error():
     # the test can tell: with the time held fixed the se at K's upper end is 11 % smaller (its end 1.12 se out)
     se_fixed = _gauss_newton_se(res, {**truth, "K": fit.terms["K"].high}, 1, free_tau=False)
     assert (fit.terms["K"].high ** 2 - fit.K**2) / se_fixed > 1.05
+
+
+def test_a_misfit_a_gauss_markov_term_would_fix_says_so_and_the_flag_fits_it():
+    """White noise and a strong Gauss-Markov hump (sigma 0.02 deg/s, 5 s; 1,000 s at 100 Hz): on this record
+    the generalised chi2 of the five-term fit passes (43.5 for 39 degrees of freedom, the hump's taus strongly
+    correlated) and the likelihood-ratio statistic is 0.4, but that model leaves the data's 99 % band. The
+    misfit warning says that the model with the term holds and names the flag; asked for, the term is fitted
+    and the fit holds."""
+    from imuavar.sensor_effects import SensorEffects
+    from imuavar.simulate import NoiseModel
+
+    fs = 100.0
+    y = SensorEffects(NoiseModel(N=0.01, gm_sigma=0.02, gm_tau=5.0)).simulate(100_000, fs, 1).y
+    res = allan_variance(y, fs, "log")
+    auto = fit_real(res, y, "deg/s")
+    forced = fit_real(res, y, "deg/s", gauss_markov=True)
+    assert auto.misfit.outside_band and not auto.window.gauss_markov and auto.window.gm_delta_chi2 < 9.21
+    t_c = forced.fit.terms["GM_tau"]
+    misfit = [m for level, m in auto.findings if level == "warning"]
+    assert len(misfit) == 1 and misfit[0].endswith(
+        f"withheld; with a first-order Gauss-Markov term (correlation time {t_c.value:.3g} s) the model holds: "
+        "--gauss-markov on fits it")
+    assert not forced.misfit.misfit and forced.window.gauss_markov
+    sigma = forced.fit.terms["GM_sigma"]
+    # the truth within 3 of the intervals' half-widths (68 % intervals, one realisation)
+    assert abs(t_c.value - 5.0) < 3 * (t_c.high - t_c.low) / 2
+    assert abs(sigma.value - 0.02) < 3 * (sigma.high - sigma.low) / 2
+    # forced out, the test is not run and nothing is suggested
+    off = fit_real(res, y, "deg/s", gauss_markov=False)
+    assert off.misfit.outside_band and not any("--gauss-markov on" in m for _, m in off.findings)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import subprocess
 import sys
 
@@ -67,6 +68,7 @@ def test_registered_data_set_runs(tmp_path, capsys):
     (["analyze", "BADLOG"], "line 4"),
     (["analyze", "LOG", "--tau-min", "5", "--tau-max", "1"], "--tau-min 5.0 must be below --tau-max 1.0"),
     (["analyze", "BADFIRST"], "line 2"),
+    (["analyze", "LOG", "--gauss-markov", "on", "--method", "slopes"], "--gauss-markov on needs --method wls"),
 ])
 def test_errors_are_one_line(tmp_path, capsys, args, message):
     log = _write_log(tmp_path / "log.csv", n=500)
@@ -264,3 +266,34 @@ def test_a_misfit_is_printed_before_the_table_and_marked_in_it(tmp_path, capsys)
     assert "# MISFIT gx" in (tmp_path / "o" / "imu.yaml").read_text()
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
     assert summary["axes"]["gx"]["misfit"] and summary["axes"]["gx"]["window"]["chosen"] == "tau_range"
+
+
+def test_gauss_markov_flag_forces_the_term_in_or_out(tmp_path, capsys):
+    from imuavar.sensor_effects import SensorEffects
+    from imuavar.simulate import NoiseModel
+
+    fs, n = 100.0, 100_000
+    # gx: a hump at 5 s that the likelihood-ratio test misses (a misfit, which says what would fix it); gy: white
+    # noise only
+    hump = SensorEffects(NoiseModel(N=0.01, gm_sigma=0.02, gm_tau=5.0)).simulate(n, fs, 1).y
+    white = SensorEffects(NoiseModel(N=0.01)).simulate(n, fs, 2).y
+    log = tmp_path / "log.csv"
+    np.savetxt(log, np.column_stack([np.arange(n) / fs, hump, white]), delimiter=",", header="time_s,gx,gy",
+               comments="", fmt="%.9g")
+
+    def run(*flags):
+        out = tmp_path / "-".join(flags or ("auto",))
+        assert main(["analyze", str(log), "--out", str(out), *flags]) == 0
+        printed = capsys.readouterr().out
+        axes = json.loads((out / "summary.json").read_text())["axes"]
+        return printed, {axis: math.isfinite(axes[axis]["si"].get("GM_sigma", {"value": math.nan})["value"])
+                         for axis in ("gx", "gy")}
+
+    printed, fitted = run()
+    assert fitted == {"gx": False, "gy": False} and "the model holds: --gauss-markov on fits it" in printed
+    printed, fitted = run("--gauss-markov", "off")
+    assert fitted == {"gx": False, "gy": False} and "--gauss-markov on fits it" not in printed
+    assert printed.count("no Gauss-Markov term, as asked for (--gauss-markov off)") == 2
+    printed, fitted = run("--gauss-markov", "on")
+    assert fitted["gx"] and "gy: a first-order Gauss-Markov term fitted, as asked for (--gauss-markov on)" in printed
+    assert "gx: MISFIT" not in printed

@@ -304,7 +304,8 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
                  units: Mapping[str, str] | None = None, method: str = "wls", grid: str = "log",
                  per_decade: int = 10, tau_min: float | None = None, tau_max: float | None = None,
                  rostopic: str | None = None, source: str | None = None, progress: bool = False,
-                 deviation: str = "oadev", exclude_spikes: bool = False) -> Characterization:
+                 deviation: str = "oadev", exclude_spikes: bool = False,
+                 gauss_markov: bool | None = None) -> Characterization:
     """Allan variance, confidence band and noise terms of every axis of an IMU log, with findings.
 
     Parameters
@@ -334,6 +335,10 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
         A name for the data in the outputs; default ``data.attrs.get("source")`` or ``"data"``.
     progress : bool
         Show a progress bar over the axes (tqdm, on stderr).
+    gauss_markov : bool, optional
+        A first-order Gauss-Markov (exponentially correlated) term: None lets the likelihood-ratio test decide
+        per axis, True fits it on every axis (a hump known to be there that a record shorter than about ten
+        correlation times cannot show; ``--gauss-markov on``), False never (``method="wls"`` only).
     exclude_spikes : bool
         Replace spike samples (`imuavar.checks.find_spikes`) by their running median before the analysis
         (``--exclude-spikes``); either way they are reported with their sample indices, and a static
@@ -374,6 +379,8 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
         raise ValueError(f"--grid must be one of {', '.join(GRIDS)}, got {grid!r}")
     if deviation not in DEVIATIONS:
         raise ValueError(f"--deviation must be one of {', '.join(DEVIATIONS)}, got {deviation!r}")
+    if gauss_markov and method != "wls":
+        raise ValueError(f"--gauss-markov on needs --method wls (a Gauss-Markov term has no {method} read-off)")
     dev_grid = "log" if (deviation == "mdev" and isinstance(grid, str) and grid == "all") else grid
     frame_attrs, values, cols, n_rows = as_columns(data, columns)
     lazy = hasattr(values[0], "__dask_graph__")  # a zarr store (imuavar.data.open_zarr): every step reads it in blocks
@@ -438,7 +445,7 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
             else:
                 res = allan_variance(y, fs, grid, per_decade=per_decade, progress=progress and lazy)
             fit = fit_noise(res, method=method, unit=unit_of[col], y=None if lazy else y,
-                            tau_range=_fit_tau_range(res, tau_min, tau_max))
+                            tau_range=_fit_tau_range(res, tau_min, tau_max), gauss_markov=gauss_markov)
             dev = None
             if deviation != "oadev":
                 estimator = hadamard_variance if deviation == "ohdev" else modified_allan_variance

@@ -20,6 +20,7 @@ examples:
   imuavar analyze recording.bag --topic /imu/data     a ROS 1 bag (or a ROS 2 bag folder, sqlite3 or mcap)
   imuavar analyze host.csv --on-gap segments          a log with real gaps: AVAR of the gap-free stretches
   imuavar analyze log.csv --deviation ohdev           also the Hadamard deviation (a drifting sensor)
+  imuavar analyze log.csv --gauss-markov on           fit a Gauss-Markov hump the record is too short to show
   imuavar analyze unit*.csv --workers 4 --out fleet/  one analysis per file on 4 processes, plus the fleet's spread
   imuavar convert long.csv long.zarr                  a chunked zarr store, then: imuavar analyze long.zarr
 
@@ -156,7 +157,8 @@ def _options(args: argparse.Namespace) -> dict:
     return {"fs": args.fs, "columns": _parse_columns(args.columns), "scale": _parse_scale(args.scale),
             "units": _input_units(args.units), "method": args.method, "grid": args.grid, "tau_min": args.tau_min,
             "tau_max": args.tau_max, "topic": args.topic, "force": args.force, "deviation": args.deviation,
-            "exclude_spikes": args.exclude_spikes, "reader": reader}
+            "exclude_spikes": args.exclude_spikes, "reader": reader,
+            "gauss_markov": {"auto": None, "on": True, "off": False}[args.gauss_markov]}
 
 
 def analyze_to(source: str, out: Path, options: dict, progress: bool = False):
@@ -174,7 +176,7 @@ def analyze_to(source: str, out: Path, options: dict, progress: bool = False):
         result = characterize(frame, method=options["method"], grid=options["grid"], tau_min=options["tau_min"],
                               tau_max=options["tau_max"], rostopic=options["topic"], source=source,
                               progress=progress and len(frame) > 200_000, deviation=options["deviation"],
-                              exclude_spikes=options["exclude_spikes"])
+                              exclude_spikes=options["exclude_spikes"], gauss_markov=options["gauss_markov"])
         written = result.write(out, force=options["force"])
     return result, written
 
@@ -338,6 +340,10 @@ def build_parser() -> argparse.ArgumentParser:
     a.add_argument("--tau-min", type=float, help="fit only tau >= this (s), overriding the automatic choice of the "
                                                  "tau range the noise model describes")
     a.add_argument("--tau-max", type=float, help="fit only tau <= this (s), overriding the automatic choice")
+    a.add_argument("--gauss-markov", choices=("auto", "on", "off"), default="auto",
+                   help="first-order Gauss-Markov (exponentially correlated) term: auto lets a likelihood-ratio test "
+                        "decide per axis; on fits it on every axis (a hump known to be there, which a record shorter "
+                        "than about 10 correlation times cannot show); off never (default: auto)")
     a.add_argument("--exclude-spikes", action="store_true",
                    help="replace spike samples (reported with their sample indices either way) by the running "
                         "median before the analysis; said in every output")

@@ -224,8 +224,9 @@ def fit_real(result, y: np.ndarray | None, unit: str | None, *, tau_range: tuple
             findings.append(("note", f"window start moved {window.stability_moves} point(s) later, to "
                                      f"{window.tau_min:.3g} s: N there differed from N with the start one point "
                                      "earlier by more than sampling allows nested windows (stability test)"))
-        if window.gauss_markov and gauss_markov:
-            findings.append(("note", "a first-order Gauss-Markov term fitted (asked for: gauss_markov=True)"))
+        if gauss_markov is not None:
+            findings.append(("note", "a first-order Gauss-Markov term fitted, as asked for (--gauss-markov on)"
+                             if gauss_markov else "no Gauss-Markov term, as asked for (--gauss-markov off)"))
         elif window.gauss_markov:
             findings.append(("note", "a first-order Gauss-Markov term added (likelihood-ratio test: chi2 "
                                      f"lower by {window.gm_delta_chi2:.1f})"))
@@ -237,8 +238,31 @@ def fit_real(result, y: np.ndarray | None, unit: str | None, *, tau_range: tuple
         chi2, dof, _ = curve.chi2(first, last)
         window = _tau_window.WindowChoice(first, last, float(tau[first]), float(tau[last]), chi2, dof, math.nan,
                                           np.full(tau.size, np.nan), gauss_markov=bool(gauss_markov))
-    fit, filter_c, alpha_model, fitted = _final_fit(curve, window.first, window.last, window.gauss_markov, unit,
-                                                    result.method)
+    def judged(gm: bool):
+        """The final fit with or without the Gauss-Markov term, and the misfit rule's verdict on it: the
+        band the data would have if the fitted model held (EDF from the noise type that dominates the model
+        at each tau: a mis-identified type from a short record's few averages would make it far too narrow)."""
+        fitted = _final_fit(curve, window.first, window.last, gm, unit, result.method)
+        fit, alpha_model = fitted[0], fitted[2]
+        keep = (tau >= window.tau_min) & (tau <= window.tau_max)
+        edf = _edf(alpha_model, np.asarray(result.m)[keep], int(result.n_samples), bool(result.overlapping))
+        band = chi2_interval(avar[keep], edf, _tau_window.BAND_CI)
+        report = _tau_window.misfit_report(fit.chi2, fit.dof, tau[keep], fit.model_avar + f_avar[keep], band.low,
+                                           band.high, edf=edf)
+        return fitted, report
+
+    (fit, filter_c, _, fitted), report = judged(window.gauss_markov)
+    hint = ""
+    if (report.misfit and gauss_markov is None and not window.gauss_markov
+            and _tau_window.gm_testable(tau, window.first, window.last, window.dof)):
+        # the likelihood-ratio test on the generalised chi2 can miss a hump the curve shows plainly (under
+        # strongly correlated errors a five-term fit may pass the chi2 and leave the data's band). Adopting the
+        # term on a misfit is not safe: on the simulator it also turns the band's rare false alarms at short tau
+        # into short-lived Gauss-Markov terms that bias B, so the user is told and decides
+        alt, alt_report = judged(True)
+        if not alt_report.misfit and "GM" in alt[0].active:
+            hint = (f"; with a first-order Gauss-Markov term (correlation time {alt[0].terms['GM_tau'].value:.3g} s) "
+                    "the model holds: --gauss-markov on fits it")
     active_fit, c_fit, _ = fitted
     start_factor = _start_bias_factor(window.start_bias_var, fit, active_fit)
     if start_factor > 1.0:
@@ -254,22 +278,16 @@ def fit_real(result, y: np.ndarray | None, unit: str | None, *, tau_range: tuple
                                  f"modelled): at tau = {lo:.3g} s the AVAR is {deficit:.1%} below the white-noise "
                                  "line"))
     keep = (tau >= lo) & (tau <= hi)
-    model = fit.model_avar + f_avar[keep]
-    # the band the data would have if the fitted model held: EDF from the noise type that dominates the model
-    # at each tau (a mis-identified type from a short record's few averages would make it far too narrow)
-    edf = _edf(alpha_model, np.asarray(result.m)[keep], int(result.n_samples), bool(result.overlapping))
-    band = chi2_interval(avar[keep], edf, _tau_window.BAND_CI)
-    report = _tau_window.misfit_report(fit.chi2, fit.dof, tau[keep], model, band.low, band.high, edf=edf)
     if report.misfit:
         if report.outside_band:
             terms_out = tuple(_withhold(t) for t in fit.term_list)
             findings.append(("warning", f"MISFIT: {report.describe()}; the fitted values are not a result and "
-                                        "their intervals are withheld"))
+                                        f"their intervals are withheld{hint}"))
         else:
             factor = birge_factor(report.birge)
             terms_out = tuple(_widen(t, factor) for t in fit.term_list)
             findings.append(("warning", f"MISFIT: {report.describe()}; the 68 % intervals are widened by the "
-                                        f"Birge ratio {factor:.2f}"))
+                                        f"Birge ratio {factor:.2f}{hint}"))
         fit = replace(fit, term_list=terms_out)
     fit = replace(fit, window=replace(_fit_window(window, tau, feats, filter_c, report, tau_range is None, findings,
                                                   start_factor),

@@ -97,6 +97,12 @@ class WindowChoice:
 GM_MIN_FACTOR = 10.0  # a Gauss-Markov correlation time below 10 tau_min would model a filter, not a hump
 
 
+def gm_testable(tau: np.ndarray, first: int, last: int, dof: int) -> bool:
+    """Whether the window ``[first, last]`` has room for a hump: correlation times from 10 tau_min to tau_max,
+    over at least a decade, and degrees of freedom left for its two parameters."""
+    return dof > 2 and bool(tau[last] >= 100.0 * tau[first])
+
+
 def gm_grid(tau: np.ndarray) -> np.ndarray:
     """Correlation times (s) profiled for a Gauss-Markov term: from 10x the window's first tau to its last.
 
@@ -250,10 +256,9 @@ def choose_window(result, avar: np.ndarray, *, names=("Q", "N", "B", "K", "R"), 
     chi2, dof, cov = chis[first]
     use_gm, delta = False, math.nan
     threshold = float(chi2_isf(GM_ALPHA, 2))
-    # a hump needs room: correlation times from 10 tau_min to tau_max, over at least a decade
     if gauss_markov:
         use_gm = True
-    elif gauss_markov is None and dof > 2 and tau[last] >= 100.0 * tau[first]:
+    elif gauss_markov is None and gm_testable(tau, first, last, dof):
         # screen first with the five-term fit's weights held (a few NNLS solves); refit only a candidate
         prob = curve.problem(first, last, True)
         w = _whitener(cov)
