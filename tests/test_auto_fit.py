@@ -376,6 +376,41 @@ def test_auto_fit_leaves_in_a_line_under_one_percent_of_the_curve():
     assert real.fit.window.feature_freqs == () and not any("spectral" in msg for _, msg in real.findings)
 
 
+def test_auto_fit_does_not_move_the_start_past_a_point_the_features_shape(monkeypatch):
+    """The stability step's curve of test_window_rule.py (exact N + B + K, the third point 0.75 % low: the start
+    moves two points later) with a line at the Nyquist frequency taken out of it: the line's AVAR is 2 % of the
+    curve at the first tau and 0 at every longer one (a mean over an even number of samples of an alternating
+    sequence). A point where the features taken out make up 1 % or more carries their subtraction's error, so
+    the start is not moved past it: it stays at the first point, whose pair's excess over sampling still widens
+    N's interval. (The features are given, as `spectral_features` would report such a line.)"""
+    from dataclasses import replace
+
+    from imuavar.fit import _auto
+    from imuavar.model import avar_from_line_spectrum
+    from imuavar.signatures import SpectralFeature, SpectralFeatures
+
+    truth = NoiseModel(N=7e-3, B=4e-3, K=3e-4)
+    base = _exact_curve(lambda tau: avar_model(tau, fs=EXACT_FS, N=truth.N, B=truth.B, K=truth.K))
+    avar = base.avar.copy()
+    avar[2] *= 1 - 0.0075
+    alpha = truth.dominant_alpha(base.tau, EXACT_FS)
+    assert choose_window(replace(base, avar=avar), avar, alpha_data=alpha).stability_moves == 2
+    nyquist, power = EXACT_FS / 2, 5e-5
+    line = avar_from_line_spectrum(base.tau, EXACT_FS, np.array([nyquist]), np.array([power]))
+    feats = SpectralFeatures(features=(SpectralFeature(nyquist, nyquist, nyquist, power, 10.0),),
+                             freqs=np.array([nyquist]), excess=np.array([power]), fs=EXACT_FS, n_samples=EXACT_N,
+                             false_alarm=0.01)
+    measured = avar + line
+    assert 0.01 <= line[0] / measured[0] < 0.03 and not np.any(line[1:])
+    monkeypatch.setattr(_auto, "spectral_features", lambda *args, **kwargs: feats)
+    y = np.random.default_rng(0).standard_normal(4096)  # read for the filter signature only
+    real = fit_real(replace(base, avar=measured), y, None, alpha_data=alpha)
+    np.testing.assert_array_equal(real.feature_avar, line)
+    assert (real.window.first, real.window.stability_moves) == (0, 0)
+    assert real.window.start_bias_var > 0 and real.fit.window.start_factor > 1
+    assert not any("stability test" in msg for _, msg in real.findings)
+
+
 def _gauss_newton_se(res, coefs: dict, k: int, free_tau: bool) -> float:
     """Standard error of the k-th squared coefficient of (N, K, GM) in the GLS fit with the estimators'
     covariance at ``coefs``: (J' C**-1 J)**-1, J the term columns and, with ``free_tau``, the model's derivative
