@@ -123,7 +123,10 @@ def test_fit_real_joins_the_start_bias_to_n_alone(grid, monkeypatch):
         assert term.value == ref.value
         assert term.high - term.value == pytest.approx(scale * (ref.high - ref.value), rel=1e-12), name
         assert term.value - term.low == pytest.approx(scale * (ref.value - ref.low), rel=1e-12), name
-    assert any("N's 68 % interval widened" in msg for _, msg in real.findings)
+    # a note, not a misfit's warning: the fit holds, only N's error budget grew
+    assert ("note", f"N's 68 % interval widened by {factor:.3g}: N from the window's start and from one point "
+                    "later differ by more than sampling explains (their excess over sampling, an estimate of the "
+                    "start's squared bias, joined to N's variance)") in real.findings
     # and the window says so wherever its intervals are reported (summary.json, noise_terms, imu.yaml)
     assert real.fit.window.intervals == f"N's widened by {factor:.3g} for the start's bias"
     assert real.fit.window.start_factor == pytest.approx(factor, rel=1e-12)
