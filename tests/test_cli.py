@@ -297,3 +297,43 @@ def test_gauss_markov_flag_forces_the_term_in_or_out(tmp_path, capsys):
     printed, fitted = run("--gauss-markov", "on")
     assert fitted["gx"] and "gy: a first-order Gauss-Markov term fitted, as asked for (--gauss-markov on)" in printed
     assert "gx: MISFIT" not in printed
+
+
+def test_units_a_file_states_are_applied_once_and_unknown_ones_refused(tmp_path, capsys):
+    """A unit the file states (in a column name, or REP 103's rad/s in a bag) is converted by the reader:
+    --units on top would convert twice (57x for rad/s), so it is refused; a unit in a name that imuavar does not
+    know is refused unless --units says what it is (read as deg/s it would be silently 57x low)."""
+    from test_read_bags import write_bag
+
+    n, fs = 3000, 100.0
+    rng = np.random.default_rng(4)
+    rad = 1e-3 * np.sqrt(fs) * rng.normal(size=(n, 1))  # 1e-3 rad/s/sqrt(Hz)
+
+    def log(name, unit):
+        path = tmp_path / name
+        np.savetxt(path, np.column_stack([np.arange(n) / fs, rad]), delimiter=",", header=f"time,gx [{unit}]",
+                   comments="", fmt="%.9g")
+        return str(path)
+
+    def error(*args):
+        assert main(["analyze", *args, "--out", str(tmp_path / "o"), "--force"]) == 1
+        err = capsys.readouterr().err.split("\r")[-1].strip()  # after a bag reader's progress bar
+        assert err.startswith("imuavar: error:") and "\n" not in err
+        return err
+
+    stated, unknown = log("stated.csv", "rad/s"), log("unknown.csv", "rad/sec")
+    assert ("--units gyro=rad/s: the file already states gx's unit (rad/s, column 'gx [rad/s]'), read and "
+            "converted to deg/s; drop --units") in error(stated, "--units", "gyro=rad/s")
+    assert ("column 'gx [rad/sec]' states the unit 'rad/sec', which is not a gyro unit imuavar knows (rad/s, "
+            "deg/s, deg/h); pass --units gyro=... to say what it is") in error(unknown)
+    t_ns = 1_700_000_000_000_000_000 + np.arange(n, dtype=np.int64) * 10_000_000
+    bag = write_bag(tmp_path / "rec.bag", "ros1", t_ns, np.tile(rad, 3), rng.normal(size=(n, 3)) * 0.02)
+    assert "already states gx's unit (rad/s (REP 103), topic /imu/data" in error(str(bag), "--units", "gyro=rad/s")
+
+    def density(path, *flags):
+        assert main(["analyze", path, "--out", str(tmp_path / "ok"), "--force", "--json", *flags]) == 0
+        return json.loads(capsys.readouterr().out)["axes"]["gx"]["si"]["N"]["value"]
+
+    # the same samples either way: N in rad/s/sqrt(Hz), the package's SI unit
+    assert density(stated) == pytest.approx(density(unknown, "--units", "gyro=rad/s"), rel=1e-12)
+    assert density(stated) == pytest.approx(1e-3, rel=0.05)  # the 3,000-sample fit's N, 5 % ~ 3 se

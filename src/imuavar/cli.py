@@ -91,7 +91,7 @@ def load_input(source: str, *, fs: float | None, columns, scale, units: dict[str
     """
     from . import data
     from .data import _cli as reader_flags
-    from .units import rate_factor, sensor_kind
+    from .units import RATE_UNITS, rate_factor, sensor_kind
 
     if _is_zarr(source):
         if fs is not None or columns or scale or units:
@@ -118,8 +118,18 @@ def load_input(source: str, *, fs: float | None, columns, scale, units: dict[str
                                         progress=not getattr(args, "json", False) if progress is None else progress)
     if fs is not None and source in data.registry() and abs(frame.attrs["fs"] - fs) > 1e-9 * fs:
         raise CliError(f"--fs {fs} contradicts the data set's registered rate {frame.attrs['fs']} Hz")
+    stated = frame.attrs.get("stated_units", {})
     for col in frame.columns:
-        given = units.get(sensor_kind(data.UNITS[col]))
+        group = sensor_kind(data.UNITS[col])
+        given = units.get(group)
+        where, unit, known = stated.get(col, (None, None, False))
+        if given is not None and known:
+            raise CliError(f"{source}: --units {group}={given}: the file already states {col}'s unit ({unit}, "
+                           f"{where}), read and converted to {data.UNITS[col]}; drop --units")
+        if unit is not None and not known and given is None:
+            known_units = ", ".join(u for u, (kind, _) in RATE_UNITS.items() if kind == group)
+            raise CliError(f"{source}: {where} states the unit {unit!r}, which is not a {group} unit imuavar knows "
+                           f"({known_units}); pass --units {group}=... to say what it is, or --scale for raw counts")
         if given is not None:
             frame[col] = frame[col] * rate_factor(given, data.UNITS[col])
     return frame

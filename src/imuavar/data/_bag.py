@@ -12,7 +12,6 @@ flavour) is deserialised by rosbags. Units are REP 103's: rad/s (converted to de
 
 from __future__ import annotations
 
-import math
 import os
 import sys
 from collections.abc import Mapping
@@ -25,13 +24,13 @@ import numpy as np
 import pandas as pd
 
 from ..timeline import TimeOptions
+from ._columns import _RAD_TO_DEG, REP103
 from ._common import assemble, scale_factors
 
 IMU_TYPES = frozenset({"sensor_msgs/msg/Imu", "sensor_msgs/Imu"})
 _N_FLOATS = 37
 _TAIL = 8 * _N_FLOATS  # bytes of doubles at the end of a message
 _ANGULAR, _LINEAR = 13, 25  # indices of angular_velocity.x and linear_acceleration.x among the doubles
-_RAD_TO_DEG = 180.0 / math.pi
 _BATCH = 1 << 11  # messages held at once: a batch that stays in cache costs less than the iteration
 _STAMP, _RAW = itemgetter(1), itemgetter(2)
 
@@ -161,7 +160,8 @@ def read_bag(path: str | os.PathLike[str], *, topic: str | None = None, fs: floa
         col *= factor
     attrs = {"name": path.stem, "sensor": "unknown", "licence": "not stated (user data)", "topic": chosen.name,
              "msgtype": chosen.msgtype, "time_base": time.base, "n_decoded_in_bulk": decoder.n - decoder.n_slow,
-             "scale": factors}
+             "scale": factors, "stated_units": {c: [f"topic {chosen.name} ({chosen.msgtype})", REP103[c[0]], True]
+                                                for c in columns}}
     warnings = [f"angular velocity in rad/s (REP 103) converted to deg/s; topic {chosen.name}"]
     if decoder.n_slow:
         warnings.append(f"{decoder.n_slow} message(s) of another layout were deserialised one by one")

@@ -14,11 +14,12 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from ._common import CHANNELS
 
 _RAD_TO_DEG = 180.0 / math.pi
+REP103 = {"a": "m/s^2 (REP 103)", "g": "rad/s (REP 103)"}  # what a ROS message's fields are in
 _UNIT = r"(?:[ _\-.]*[\[(]?(?:s|ms|us|µs|ns|sec|secs|msec|usec|nsec|seconds|millis|micros|nanos)[\])]?)?"
 _TIME = re.compile(rf"^(?:%time|t|ts|time|times|timestamp|timestamps|stamp|sec|secs|seconds|elapsed|epoch|"
                    rf"field\.header\.stamp|header\.stamp|(?:time|t|timestamp){_UNIT}){_UNIT}$")
@@ -39,6 +40,21 @@ class Selection:
     time: tuple[str, ...] = ()
     ignored: tuple[str, ...] = ()
     notes: tuple[str, ...] = field(default_factory=tuple)
+
+    @property
+    def stated(self) -> dict[str, tuple[str, str, bool]]:
+        """Output channel -> (file column, the unit it states, whether imuavar knows it) where a name states one."""
+        out = {}
+        for name, channel, _ in self.channels:
+            unit = stated_unit(name, channel)
+            if unit is not None:
+                out[channel] = (name, *unit)
+        return out
+
+    def stated_attrs(self) -> dict[str, list]:
+        """`stated` as a frame's ``attrs["stated_units"]``: channel -> [where, unit, known] (the command line
+        refuses ``--units`` for a unit the file states, and an unknown one without ``--units``)."""
+        return {c: [f"column {name!r}", unit, known] for c, (name, unit, known) in self.stated.items()}
 
     @property
     def time_name(self) -> str | None:
@@ -77,18 +93,39 @@ def channel_of(name: str) -> tuple[str, float] | None:
     return None
 
 
-def _unit_factor(name: str, kind: str) -> float:
-    """Factor to deg/s or m/s^2 from a unit in brackets in the name (``Gyro X (rad/s)``, ``AccZ [g]``); else 1."""
-    from ..units import RATE_UNITS
-
+def _bracket_unit(name: str) -> str | None:
+    """The unit in brackets in a column name (``Gyro X (rad/s)``, ``AccZ [g]``), spelled as `RATE_UNITS` does."""
     m = re.search(r"[\[(]\s*([^\])]+?)\s*[\])]", name)
     if not m:
+        return None
+    return {"dps": "deg/s", "°/s": "deg/s", "m/s2": "m/s^2", "m/s²": "m/s^2", "m/s/s": "m/s^2"}.get(m[1], m[1])
+
+
+def _known(unit: str | None, kind: str) -> bool:
+    from ..units import RATE_UNITS
+
+    return unit in RATE_UNITS and RATE_UNITS[unit][0] == ("accel" if kind == "a" else "gyro")
+
+
+def _unit_factor(name: str, kind: str) -> float:
+    """Factor to deg/s or m/s^2 from a unit in brackets in the name (``Gyro X (rad/s)``, ``AccZ [g]``); else 1
+    (an unknown unit is the caller's to report: `Selection.stated`)."""
+    from ..units import RATE_UNITS
+
+    unit = _bracket_unit(name)
+    if not _known(unit, kind):
         return 1.0
-    unit = {"dps": "deg/s", "°/s": "deg/s", "m/s2": "m/s^2", "m/s²": "m/s^2", "m/s/s": "m/s^2"}.get(m[1], m[1])
-    group = "accel" if kind == "a" else "gyro"
-    if unit in RATE_UNITS and RATE_UNITS[unit][0] == group:
-        return RATE_UNITS[unit][1] / RATE_UNITS["m/s^2" if kind == "a" else "deg/s"][1]
-    return 1.0
+    return RATE_UNITS[unit][1] / RATE_UNITS["m/s^2" if kind == "a" else "deg/s"][1]
+
+
+def stated_unit(name: str, out: str) -> tuple[str, bool] | None:
+    """The unit a file column states for output channel ``out``: in brackets in its name, or REP 103's for a
+    ``rostopic echo -p`` field; with whether imuavar knows it for that sensor (None: the name states none)."""
+    low = name.strip().lower()
+    if re.fullmatch(r"field\.(linear_acceleration|angular_velocity)\.[xyz]", low):
+        return REP103[out[0]], True
+    unit = _bracket_unit(low)
+    return None if unit is None else (unit, _known(unit, out[0]))
 
 
 def is_time_name(name: str) -> bool:
@@ -206,4 +243,9 @@ def select(names: Sequence[str], columns: Sequence[str] | Mapping[str, str] | No
         notes.append(f"units from the column names converted to m/s^2 and deg/s: {', '.join(named)}")
     if ignored:
         notes.append(f"column(s) {ignored} are not rates and are not used")
-    return Selection(tuple(chosen), time, tuple(ignored), tuple(notes))
+    selection = Selection(tuple(chosen), time, tuple(ignored), tuple(notes))
+    unknown_units = [f"{name} ({unit!r})" for name, unit, known in selection.stated.values() if not known]
+    if unknown_units:
+        notes.append(f"unit(s) in the column names not known, read as m/s^2 and deg/s: {', '.join(unknown_units)}")
+        selection = replace(selection, notes=tuple(notes))
+    return selection

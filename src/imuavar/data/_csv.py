@@ -156,7 +156,7 @@ def file_attrs(src: TextSource, layout: CsvLayout, sel: _columns.Selection, fact
     attrs = {"name": src.path.stem, "sensor": _meta_get(layout.metadata, "sensor") or "unknown",
              "licence": "not stated (user data)", "header": dict(layout.metadata), "scale": dict(factors),
              "delimiter": _DELIMITER_NAMES.get(layout.delimiter, layout.delimiter), "encoding": src.encoding,
-             "compression": src.compression}
+             "compression": src.compression, "stated_units": sel.stated_attrs()}
     return warnings, _header_fs(src.path, layout.metadata), attrs
 
 

@@ -55,7 +55,7 @@ def _table(source: str, names: list[str], column: Callable[[str], np.ndarray], *
         stamps = parts[0] if len(parts) == 1 else parts[0].astype(np.int64) * 1_000_000_000 + parts[1].astype(
             np.int64)
     attrs = {"name": Path(source).stem, "sensor": "unknown", "licence": "not stated (user data)", "scale": factors,
-             **attrs}
+             "stated_units": sel.stated_attrs(), **attrs}
     return assemble(source, values, stamps, time_name=sel.time_name, time=time, fs=fs, stated_fs=stated_fs,
                     scaled=scale is not None, attrs=attrs, warnings=list(sel.notes))
 
