@@ -337,3 +337,24 @@ def test_units_a_file_states_are_applied_once_and_unknown_ones_refused(tmp_path,
     # the same samples either way: N in rad/s/sqrt(Hz), the package's SI unit
     assert density(stated) == pytest.approx(density(unknown, "--units", "gyro=rad/s"), rel=1e-12)
     assert density(stated) == pytest.approx(1e-3, rel=0.05)  # the 3,000-sample fit's N, 5 % ~ 3 se
+
+
+def test_a_folder_holding_another_inputs_outputs_is_not_replaced_silently(tmp_path, capsys, monkeypatch):
+    """Two logs of the same name land in the same default folder (imuavar-out/unit/): the second is refused
+    unless --force, naming the first; the same log again replaces its own outputs, as before."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "A").mkdir()
+    (tmp_path / "B").mkdir()
+    first = _write_log(tmp_path / "A" / "unit.csv", n=1500, seed=1)
+    second = _write_log(tmp_path / "B" / "unit.csv", n=1500, seed=2)
+    assert main(["analyze", str(first), "--method", "slopes"]) == 0
+    assert main(["analyze", "A/unit.csv", "--method", "slopes"]) == 0  # the same file, named another way
+    capsys.readouterr()
+    assert main(["analyze", str(second), "--method", "slopes"]) == 1
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and err.endswith(f"imuavar-out/unit holds the outputs of another input, {first}; "
+                                            "choose another --out, or pass --force to replace them")
+    manifest = tmp_path / "imuavar-out" / "unit" / ".imuavar-outputs.json"
+    assert json.loads(manifest.read_text())["input"] == str(first)  # the first log's outputs, untouched
+    assert main(["analyze", str(second), "--method", "slopes", "--force"]) == 0
+    assert json.loads(manifest.read_text())["input"] == str(second)

@@ -10,7 +10,10 @@ The rules (`write_folder`):
   (e.g. ``adev_accel.png`` of a run with other sensors) does not survive. Which files are ours is recorded in
   a manifest, `MANIFEST`.
 * A folder holding files imuavar did not write is refused (`ForeignFilesError`) unless ``force``; then the new
-  files are moved in one by one, our previous ones removed, and the other files left alone.
+  files are moved in one by one, our previous ones removed, and the other files left alone. The manifest also
+  names the input; `check_writable` with ``source`` refuses a folder holding another input's outputs
+  (`OtherInputError`; the command line's default folder: two logs of the same name, ``log.parquet`` and
+  ``log.mat``, would otherwise replace each other in ``imuavar-out/log/``).
 * One writer at a time: a lock file beside the target (``flock``, released when the process ends, however it
   ends) is held while staging and committing; a second run that finds it held fails at once
   (`OutputBusyError`) instead of mixing its files with the first one's.
@@ -45,6 +48,15 @@ class OutputBusyError(RuntimeError):
 
 class ForeignFilesError(FileExistsError):
     """The output folder holds files imuavar did not write."""
+
+
+class OtherInputError(ForeignFilesError):
+    """The output folder holds imuavar's outputs of another input."""
+
+
+def input_id(source: str | os.PathLike[str]) -> str:
+    """What a manifest records of the input: a file's or folder's real path, else the name (a data set's)."""
+    return os.path.realpath(source) if os.path.exists(source) else str(source)
 
 
 def _lock_path(out_dir: Path) -> Path:
@@ -120,13 +132,22 @@ def foreign_files(out_dir: str | os.PathLike[str]) -> list[str]:
     return sorted(p.name for p in out_dir.iterdir() if p.name not in ours)
 
 
-def check_writable(out_dir: str | os.PathLike[str], force: bool) -> list[str]:
-    """Raise `ForeignFilesError` if ``out_dir`` holds files we did not write and not ``force``; return them."""
+def check_writable(out_dir: str | os.PathLike[str], force: bool, source: str | None = None) -> list[str]:
+    """Raise `ForeignFilesError` if ``out_dir`` holds files we did not write and not ``force``, or
+    `OtherInputError` if its manifest names an input other than ``source``; return the foreign files."""
     foreign = foreign_files(out_dir)
     if foreign and not force:
         shown = ", ".join(foreign[:3]) + (f" and {len(foreign) - 3} more" if len(foreign) > 3 else "")
         raise ForeignFilesError(f"{out_dir} holds files imuavar did not write ({shown}); choose a new or empty "
                                 "--out, or pass --force to write into it anyway")
+    if source is not None and not force:
+        try:
+            other = json.loads((Path(out_dir) / MANIFEST).read_text(encoding="utf-8")).get("input")
+        except (OSError, ValueError, AttributeError):
+            other = None
+        if isinstance(other, str) and other != input_id(source):
+            raise OtherInputError(f"{out_dir} holds the outputs of another input, {other}; choose another --out, "
+                                  "or pass --force to replace them")
     return foreign
 
 
@@ -150,11 +171,12 @@ class Staging:
             self.names.append(name)
 
 
-def write_folder(out_dir: str | os.PathLike[str], write: Callable[[Staging], None], *, force: bool = False
-                 ) -> list[Path]:
+def write_folder(out_dir: str | os.PathLike[str], write: Callable[[Staging], None], *, force: bool = False,
+                 source: str | None = None) -> list[Path]:
     """Run ``write(staging)`` into a temporary folder, then replace ``out_dir``'s outputs by the files it wrote.
 
-    See the module docstring for the rules. Returns the final paths of the files written (manifest excluded).
+    See the module docstring for the rules; ``source``, the input the outputs are of, is recorded in the
+    manifest. Returns the final paths of the files written (manifest excluded).
 
     Examples
     --------
@@ -175,7 +197,7 @@ def write_folder(out_dir: str | os.PathLike[str], write: Callable[[Staging], Non
         try:
             stage = Staging(root, out_dir)
             write(stage)
-            _write_manifest(root, stage.names)
+            _write_manifest(root, stage.names, source)
             _sync_folder(root, stage.names)
             with _signals_held():
                 if foreign or _cannot_be_renamed(out_dir):
@@ -203,10 +225,11 @@ def write_text_atomic(path: Path, text: str) -> None:
         raise
 
 
-def _write_manifest(root: Path, names: Sequence[str]) -> None:
+def _write_manifest(root: Path, names: Sequence[str], source: str | None = None) -> None:
     from . import __version__
 
-    doc = {"writer": "imuavar", "imuavar_version": __version__, "files": list(names)}
+    doc = {"writer": "imuavar", "imuavar_version": __version__, "files": list(names),
+           **({"input": input_id(source)} if source is not None else {})}
     (root / MANIFEST).write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
 
 

@@ -296,7 +296,7 @@ class Characterization:
             with stage.file("summary.json") as path:
                 path.write_text(json.dumps(summary, indent=2, sort_keys=True, default=float) + "\n", encoding="utf-8")
 
-        return write_folder(out_dir, write, force=force)
+        return write_folder(out_dir, write, force=force, source=self.source)
 
 
 @with_single_blas_thread  # its matrices are tens of cluster sizes: threads only wait (`imuavar._threads`)

@@ -24,7 +24,8 @@ examples:
   imuavar analyze unit*.csv --workers 4 --out fleet/  one analysis per file on 4 processes, plus the fleet's spread
   imuavar convert long.csv long.zarr                  a chunked zarr store, then: imuavar analyze long.zarr
 
-Each run writes into --out (default ./imuavar-out/<input name>/), replacing its earlier outputs as a whole:
+Each run writes into --out (default ./imuavar-out/<input name>/, which refuses another input's outputs of the
+same name unless --force), replacing its earlier outputs as a whole:
 adev_<sensor>.png/.svg (curve, confidence band, fitted terms), with --deviation ohdev|mdev also
 ohdev_<sensor>/mdev_<sensor>.png/.svg, noise_terms.csv and .md, imu.yaml (Kalibr), summary.json. Warnings
 come first on the console. Errors are one line; --debug shows the traceback.
@@ -171,18 +172,20 @@ def _options(args: argparse.Namespace) -> dict:
             "gauss_markov": {"auto": None, "on": True, "off": False}[args.gauss_markov]}
 
 
-def analyze_to(source: str, out: Path, options: dict, progress: bool = False):
-    """Read, analyse and write one log into ``out``: a single ``imuavar analyze`` and each file of a fleet."""
+def analyze_to(source: str, out: Path, options: dict, progress: bool = False, out_is_default: bool = False):
+    """Read, analyse and write one log into ``out``: a single ``imuavar analyze`` and each file of a fleet.
+    ``out_is_default``: ``out`` is the default folder, which another input's outputs there must not silently lose."""
     from . import _outdir
     from ._threads import import_in_background
     from .characterization import characterize
 
-    _outdir.check_writable(out, options["force"])
+    mine = source if out_is_default else None
+    _outdir.check_writable(out, options["force"], mine)
     import_in_background("imuavar.plotting", after_fork=True)  # matplotlib, for the plots at the end
     frame = load_input(source, fs=options["fs"], columns=options["columns"], scale=options["scale"],
                        units=options["units"], args=options["reader"], progress=progress)
     with _outdir.locked(out):  # another run into the same folder fails now, not after the analysis
-        _outdir.check_writable(out, options["force"])
+        _outdir.check_writable(out, options["force"], mine)
         result = characterize(frame, method=options["method"], grid=options["grid"], tau_min=options["tau_min"],
                               tau_max=options["tau_max"], rostopic=options["topic"], source=source,
                               progress=progress and len(frame) > 200_000, deviation=options["deviation"],
@@ -202,7 +205,7 @@ def analyze(args: argparse.Namespace) -> dict:
         return analyze_fleet(args)
     args.file = args.files[0]
     out = Path(args.out) if args.out else default_out(args.file)
-    result, written = analyze_to(args.file, out, _options(args), progress=not args.json)
+    result, written = analyze_to(args.file, out, _options(args), progress=not args.json, out_is_default=not args.out)
     summary = result.summary([p.name for p in written])
     if args.json:  # stdout is the JSON; the findings still reach the console
         for finding in result.findings:
