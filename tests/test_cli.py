@@ -358,3 +358,19 @@ def test_a_folder_holding_another_inputs_outputs_is_not_replaced_silently(tmp_pa
     assert json.loads(manifest.read_text())["input"] == str(first)  # the first log's outputs, untouched
     assert main(["analyze", str(second), "--method", "slopes", "--force"]) == 0
     assert json.loads(manifest.read_text())["input"] == str(second)
+
+
+def test_a_record_too_short_and_a_closed_pipe(tmp_path, capsys):
+    tiny = tmp_path / "tiny.csv"
+    tiny.write_text("time,ax,gx\n" + "".join(f"{k / 100:.2f},{0.1 * (k % 3)},{0.2 * (k % 2)}\n" for k in range(10)))
+    assert main(["analyze", str(tiny), "--out", str(tmp_path / "o")]) == 1
+    err = capsys.readouterr().err.strip()
+    assert err == (f"imuavar: error: {tiny}: 10 samples; an Allan variance with its confidence band needs at least "
+                   "30 (a record of minutes to hours, to reach the bias instability)")
+    # stdout's reader gone before the summary is printed (| head): the exit code of SIGPIPE, no error message
+    log = _write_log(tmp_path / "log.csv", n=3000)
+    run = subprocess.Popen([sys.executable, "-m", "imuavar", "analyze", str(log), "--json", "--out",
+                            str(tmp_path / "p")], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    run.stdout.close()
+    assert run.wait(timeout=300) == 141 and "Broken pipe" not in run.stderr.read()
+    assert (tmp_path / "p" / "summary.json").exists()

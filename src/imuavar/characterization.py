@@ -28,6 +28,7 @@ from ._columns import as_columns, rate, units_of
 from ._threads import axis_workers, can_fork, cores, forked_map, with_single_blas_thread
 from .accuracy import ConfidenceIntervals, confidence_intervals
 from .accuracy._covariance import kernel_tasks, prefetch_kernel
+from .accuracy._noise_id import MIN_AVERAGES
 from .avar import AllanResult, allan_variance, cluster_sizes, segmented_avar
 from .checks import check_column, check_gravity
 from .deviations import DeviationResult, hadamard_variance, modified_allan_variance
@@ -389,6 +390,9 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
     if rostopic is None:
         rostopic = frame_attrs.get("topic")
     source = source if source is not None else str(frame_attrs.get("source", "data"))
+    if n_rows < MIN_AVERAGES:  # the band's noise identification needs them at the shortest tau
+        raise ValueError(f"{source}: {n_rows} samples; an Allan variance with its confidence band needs at least "
+                         f"{MIN_AVERAGES} (a record of minutes to hours, to reach the bias instability)")
     findings = [Finding("warning", None, str(w)) for w in frame_attrs.get("warnings", []) or []]
     segments = tuple(frame_attrs.get("segments", ()) or ())
     if len(segments) > 1:

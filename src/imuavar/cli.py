@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import difflib
 import json
+import os
 import sys
 from pathlib import Path
 from typing import Sequence
@@ -401,6 +402,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("imuavar: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # stdout's reader left (| head): the outputs are written, nothing is left to say
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # so that the exit's flush is quiet too
+        return 141
     except Exception as exc:
         if args.debug:
             raise

@@ -168,8 +168,11 @@ def _identified_column(col: np.ndarray, sizes: np.ndarray, ok: np.ndarray, dmin:
     return rows
 
 
+MIN_AVERAGES = 30  # fewest averages at a cluster size for the lag-1 autocorrelation to identify a noise type
+
+
 def noise_id(y: np.ndarray, m, fs: float = 1.0, *, dmin: int = 0, dmax: int = 2,
-             min_points: int = 30) -> NoiseID:
+             min_points: int = MIN_AVERAGES) -> NoiseID:
     """Identify the dominant power-law noise of rate data at each cluster size (lag-1 autocorrelation).
 
     The method of W. J. Riley and C. A. Greenhall, "Power law noise identification using the lag 1
