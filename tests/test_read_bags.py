@@ -173,3 +173,30 @@ def test_bag_flags_that_do_not_apply(bags):
         read(bags["ros1"], columns=["ax"])
     df = read(bags["mcap"], progress=True)
     assert len(df) == N
+
+
+def test_unreadable_bags_name_the_file_in_plain_words(bags, tmp_path):
+    garbage = tmp_path / "x.bag"
+    garbage.write_bytes(b"garbage" * 100)
+    with pytest.raises(ValueError) as err:
+        read(garbage)
+    assert str(err.value) == f"{garbage}: not a readable ROS 1 bag (File magic is invalid)"
+    mcap = next(bags["mcap"].glob("*.mcap"))
+    for source, name, kind, repair in ((bags["ros1"], "cut.bag", "ROS 1 bag", "`rosbag reindex`"),
+                                       (mcap, "cut.mcap", "ROS 2 mcap file", "`mcap recover`")):
+        cut = tmp_path / name
+        cut.write_bytes(source.read_bytes()[: source.stat().st_size * 2 // 3])
+        with pytest.raises(ValueError) as err:
+            read(cut)
+        msg = str(err.value)
+        assert msg.startswith(f"{cut}: not a readable {kind} (") and "may be incomplete (recording interrupted?)" in msg
+        assert repair in msg and "',)" not in msg
+    folder = tmp_path / "nometa"
+    folder.mkdir()
+    db3 = next(bags["sqlite3"].glob("*.db3"))
+    (folder / db3.name).write_bytes(db3.read_bytes())
+    with pytest.raises(ValueError) as err:
+        read(folder)
+    assert str(err.value) == (f"{folder}/: a ROS 2 bag folder needs metadata.yaml; pass the .db3 or .mcap file "
+                              f"inside it instead ({folder / db3.name})")
+    assert len(read(folder / db3.name)) == N

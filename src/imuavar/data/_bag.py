@@ -14,8 +14,10 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import sys
 from collections.abc import Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass, replace
 from itertools import islice
 from operator import itemgetter
@@ -60,16 +62,49 @@ def bag_topics(path: str | os.PathLike[str]) -> list[BagTopic]:
         return _topics(reader)
 
 
+@contextmanager
 def _open(path: Path):
+    """An open `AnyReader` of `path` (closed on exit); what rosbags cannot read: one line naming the file."""
     from rosbags.highlevel import AnyReader, AnyReaderError
     from rosbags.typesys import Stores, get_typestore
 
     if not path.exists():
         raise FileNotFoundError(f"{path}: no such bag")
+    if path.is_dir() and not (path / "metadata.yaml").is_file():
+        inside = sorted(p.name for p in (*path.glob("*.db3"), *path.glob("*.mcap")))
+        raise ValueError(f"{path}/: a ROS 2 bag folder needs metadata.yaml; pass the .db3 or .mcap file inside it "
+                         f"instead" + (f" ({path / inside[0]})" if inside else ""))
+    reader = AnyReader([path], default_typestore=get_typestore(Stores.ROS2_HUMBLE))
     try:
-        return AnyReader([path], default_typestore=get_typestore(Stores.ROS2_HUMBLE))
+        reader.open()
     except AnyReaderError as exc:
-        raise ValueError(f"{path}: not a readable ROS bag ({exc})") from None
+        raise ValueError(_unreadable(path, exc)) from None
+    try:
+        yield reader
+    finally:
+        reader.close()
+
+
+#: (suffix, what it is, its magic bytes, how an interrupted recording is repaired)
+_KINDS = ((".bag", "ROS 1 bag", b"#ROSBAG", "; `rosbag reindex` rebuilds a ROS 1 bag's index"),
+          (".mcap", "ROS 2 mcap file", b"\x89MCAP", "; `mcap recover` rebuilds an mcap file"),
+          (".db3", "ROS 2 sqlite3 file", b"SQLite format 3", ""))
+
+
+def _unreadable(path: Path, exc: Exception) -> str:
+    """What is wrong with a bag rosbags could not open; a file whose magic is right was cut short, probably."""
+    reason = re.sub(r"\('(.*?)',\)", r"\1", " ".join(str(a) for a in exc.args) or type(exc).__name__)
+    reason = reason.replace(f" {path}:", ":").rstrip(".")  # sqlite3's text names the file again
+    if path.is_dir():
+        return f"{path}/: not a readable ROS 2 bag folder ({reason})"
+    with path.open("rb") as fh:
+        head = fh.read(16)
+    kind = next((k for k in _KINDS if head.startswith(k[2])), None)
+    if kind is None:
+        kind = next((k for k in _KINDS if path.suffix.lower() == k[0]), (None, "ROS bag", None, ""))
+        return f"{path}: not a readable {kind[1]} ({reason})"
+    return (f"{path}: not a readable {kind[1]} ({reason}); it starts as one, so it may be incomplete (recording "
+            f"interrupted?){kind[3]}")
 
 
 def _topics(reader) -> list[BagTopic]:
