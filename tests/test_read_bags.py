@@ -200,3 +200,36 @@ def test_unreadable_bags_name_the_file_in_plain_words(bags, tmp_path):
     assert str(err.value) == (f"{folder}/: a ROS 2 bag folder needs metadata.yaml; pass the .db3 or .mcap file "
                               f"inside it instead ({folder / db3.name})")
     assert len(read(folder / db3.name)) == N
+
+
+@pytest.mark.parametrize("kind", ["ros1", "sqlite3", "mcap"])
+def test_messages_recorded_out_of_stamp_order_are_read_in_stamp_order(samples, tmp_path, kind):
+    t_ns, gyro, acc = samples
+    rng = np.random.default_rng(21)
+    record = t_ns + 1_000_000 + np.abs(rng.normal(0.0, 3e6, size=N)).astype(np.int64)  # the recorder's delay
+    recorded = np.argsort(record, kind="stable")  # the bag's order
+    n_late = int(np.count_nonzero(np.diff(t_ns[recorded]) < 0))
+    assert n_late > 0
+    path = write_bag(tmp_path / ("late.bag" if kind == "ros1" else "late"), kind, t_ns, gyro, acc, record_ns=record)
+    df = read(path)
+    np.testing.assert_array_equal(df[["ax", "ay", "az"]].to_numpy(), acc)
+    assert df.attrs["timeline"].n_backwards == 0 and df.attrs["timeline"].evenly_spaced
+    assert f"{n_late} message(s) recorded out of header-stamp order were put in stamp order" in df.attrs["warnings"]
+    rec = read(path, time=TimeOptions(base="record"))
+    np.testing.assert_array_equal(rec[["ax", "ay", "az"]].to_numpy(), acc[recorded])
+    assert not any("stamp order" in w for w in rec.attrs["warnings"])
+
+
+def test_header_stamps_stepping_back_or_repeated_are_still_reported(samples, tmp_path):
+    t_ns, gyro, acc = samples
+    header = t_ns.copy()
+    header[1500:] -= 500_000_000  # the driver's clock set back by 0.5 s: 100 messages behind, not the recorder
+    header[[100, 101]] = header[[101, 100]]  # and one pair the recorder swapped
+    header[2000] = header[1999]
+    path = write_bag(tmp_path / "back.bag", "ros1", header, gyro, acc, record_ns=t_ns + 1_000_000)
+    with pytest.raises(GapError, match=r"before t = 7 s \(sample 1500\) \(repeated rows or a clock set back\)"):
+        read(path)
+    df = read(path, time=TimeOptions(on_gap="segments"))
+    assert "1 message(s) recorded out of header-stamp order were put in stamp order" in df.attrs["warnings"]
+    assert df.attrs["timeline"].n_duplicates == 1
+    np.testing.assert_array_equal(df["ax"].to_numpy()[[100, 101]], acc[[101, 100], 0])

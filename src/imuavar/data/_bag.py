@@ -36,6 +36,7 @@ _ANGULAR, _LINEAR = 13, 25  # indices of angular_velocity.x and linear_accelerat
 _RAD_TO_DEG = 180.0 / math.pi
 _BATCH = 1 << 11  # messages held at once: a batch that stays in cache costs less than the iteration
 _STAMP, _RAW = itemgetter(1), itemgetter(2)
+_MAX_LATE_RUN = 16  # messages in a row behind the latest header stamp that the recorder's delay explains
 
 
 @dataclass(frozen=True)
@@ -150,7 +151,9 @@ def read_bag(path: str | os.PathLike[str], *, topic: str | None = None, fs: floa
         ``--scale`` (for drivers that publish raw counts; REP 103 units otherwise).
     time : TimeOptions, optional
         ``--time-base header`` (default, the message's ``header.stamp``) or ``record`` (when the recorder
-        received it), ``--on-gap``, ``--max-gap``, ``--ignore-time``.
+        received it), ``--on-gap``, ``--max-gap``, ``--ignore-time``. With ``header``, messages the recorder
+        received out of stamp order are put in stamp order (a warning says how many); ``record`` keeps the
+        bag's order.
     progress : bool, optional
         A progress bar on stderr (default: when stderr is a terminal).
 
@@ -186,10 +189,16 @@ def read_bag(path: str | os.PathLike[str], *, topic: str | None = None, fs: floa
     if decoder.n == 0:
         raise ValueError(f"{path}: topic {chosen.name} has no messages")
     header, recorded, columns = decoder.finish()
-    stamps = header if time.base == "header" else recorded
     if time.base == "header" and not np.any(header != header[0]):
         raise ValueError(f"{path}: topic {chosen.name}: header.stamp is the same in every message (the driver does "
                          f"not fill it?); pass --time-base record to use the recording time")
+    warnings = [f"angular velocity in rad/s (REP 103) converted to deg/s; topic {chosen.name}"]
+    if time.base == "header":
+        order, n_late = _stamp_order(header)
+        if n_late:
+            header, columns = header[order], {name: col[order] for name, col in columns.items()}
+            warnings.append(f"{n_late} message(s) recorded out of header-stamp order were put in stamp order")
+    stamps = header if time.base == "header" else recorded
     factors = scale_factors(scale, tuple(columns))
     for name, col in columns.items():
         factor = factors[name] * (_RAD_TO_DEG if name[0] == "g" else 1.0)
@@ -197,12 +206,32 @@ def read_bag(path: str | os.PathLike[str], *, topic: str | None = None, fs: floa
     attrs = {"name": path.stem, "sensor": "unknown", "licence": "not stated (user data)", "topic": chosen.name,
              "msgtype": chosen.msgtype, "time_base": time.base, "n_decoded_in_bulk": decoder.n - decoder.n_slow,
              "scale": factors}
-    warnings = [f"angular velocity in rad/s (REP 103) converted to deg/s; topic {chosen.name}"]
     if decoder.n_slow:
         warnings.append(f"{decoder.n_slow} message(s) of another layout were deserialised one by one")
     time_name = "header.stamp" if time.base == "header" else "record time"
     return assemble(str(path), columns, stamps, time_name=time_name, time=replace(time, unit="ns"), fs=fs,
                     scaled=scale is not None, attrs=attrs, warnings=warnings)
+
+
+def _stamp_order(header: np.ndarray) -> tuple[np.ndarray, int]:
+    """The order by header stamp (stable) of messages in recording order, and how many steps back it removes.
+
+    The recorder's delay varies, so a message can be recorded after one stamped later: one or a few messages
+    behind the latest stamp, then the stamps go on. More than `_MAX_LATE_RUN` messages in a row behind it is
+    the header's clock stepping back, not the recorder; those stay where they are (and are reported as stamps
+    going backwards), and the order is by stamp only between such steps.
+    """
+    back = np.flatnonzero(np.diff(header) < 0)
+    if back.size == 0:
+        return np.arange(header.size), 0
+    behind = np.zeros(header.size, dtype=bool)
+    behind[1:] = header[1:] < np.maximum.accumulate(header)[:-1]
+    edges = np.flatnonzero(np.diff(np.r_[0, behind.view(np.int8), 0]))  # starts and ends of runs behind
+    starts, ends = edges[::2], edges[1::2]
+    segment = np.zeros(header.size, dtype=np.int64)
+    segment[starts[ends - starts > _MAX_LATE_RUN]] = 1
+    order = np.lexsort((header, np.cumsum(segment)))  # stable: equal stamps keep the recording order
+    return order, back.size - int(np.count_nonzero(np.diff(header[order]) < 0))
 
 
 def _progress(total: int, enabled: bool | None, topic: str):
