@@ -236,3 +236,17 @@ def test_log_axes_are_labelled_in_plain_text_with_the_value_of_each_tick(tmp_pat
         for loc, text in inside:  # "10⁻³" names the tick at 0.001
             assert text.startswith("10") and float("1e" + text[2:].translate(digits)) == pytest.approx(loc)
     plt.close(fig)
+
+
+def test_the_lock_files_of_folders_written_inside_are_not_foreign(tmp_path):
+    """A fleet writes each unit's folder inside its --out, each with a lock file beside it; a later run into
+    that --out lists the unit folders as not imuavar's outputs, not the lock files."""
+    def write(stage):
+        with stage.file("a.txt") as path:
+            path.write_text("1")
+
+    out = tmp_path / "lot"
+    for unit in ("unit1", "unit2"):
+        _outdir.write_folder(out / unit, write)
+    assert sorted(p.name for p in out.iterdir()) == [".unit1.imuavar-lock", ".unit2.imuavar-lock", "unit1", "unit2"]
+    assert _outdir.foreign_files(out) == ["unit1", "unit2"]

@@ -109,8 +109,13 @@ def test_numpy_npy_and_npz(samples, tmp_path):
     np.save(tmp_path / "plain.npy", np.column_stack([t, acc, gyro]))
     names = ["t", "ax", "ay", "az", "gx", "gy", "gz"]
     _check(read(tmp_path / "plain.npy", columns=names), samples)
-    with pytest.raises(ValueError, match=r"shape \(1000, 7\) has no column names; pass --columns with its 7 names"):
+    with pytest.raises(ValueError, match=r"shape \(1000, 7\) has no column names; pass --columns with its 7 names "
+                                         r"in order \(e.g. --columns time,ax,ay,az,gx,gy,gz\)$"):
         read(tmp_path / "plain.npy")
+    # six columns have no room for a time column: the example has six names and asks for the rate
+    np.save(tmp_path / "rates.npy", np.column_stack([acc, gyro]))
+    with pytest.raises(ValueError, match=r"its 6 names in order \(e.g. --columns ax,ay,az,gx,gy,gz, and --fs\)$"):
+        read(tmp_path / "rates.npy")
     np.savez(tmp_path / "named.npz", time=t, accel=acc, gyro=gyro, fs=np.array(FS))
     _check(read(tmp_path / "named.npz"), samples)
     np.savez(tmp_path / "rate.npz", gz=gyro[:, 2], Fs=np.array(FS))

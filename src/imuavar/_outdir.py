@@ -38,6 +38,7 @@ except ImportError:  # pragma: no cover - not POSIX: no lock (and a note in Outp
 
 MANIFEST = ".imuavar-outputs.json"
 """File in an output folder listing the files imuavar wrote there."""
+LOCK_SUFFIX = ".imuavar-lock"  # of the lock file beside an output folder
 
 _held: dict[Path, tuple[int, int]] = {}  # lock path -> (fd, depth), for re-entry within one process
 
@@ -60,7 +61,7 @@ def input_id(source: str | os.PathLike[str]) -> str:
 
 
 def _lock_path(out_dir: Path) -> Path:
-    return out_dir.parent / f".{out_dir.name}.imuavar-lock"
+    return out_dir.parent / f".{out_dir.name}{LOCK_SUFFIX}"
 
 
 @contextlib.contextmanager
@@ -129,7 +130,8 @@ def foreign_files(out_dir: str | os.PathLike[str]) -> list[str]:
     if not out_dir.is_dir():
         raise NotADirectoryError(f"{out_dir} exists and is not a folder; choose another --out")
     ours = our_files(out_dir) | {MANIFEST}
-    return sorted(p.name for p in out_dir.iterdir() if p.name not in ours)
+    # a lock file is left beside each folder written (unlinking a lock another run may be opening is a race)
+    return sorted(p.name for p in out_dir.iterdir() if p.name not in ours and not p.name.endswith(LOCK_SUFFIX))
 
 
 def check_writable(out_dir: str | os.PathLike[str], force: bool, source: str | None = None) -> list[str]:

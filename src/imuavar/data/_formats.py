@@ -21,7 +21,7 @@ import pandas as pd
 
 from ..timeline import TimeOptions
 from . import _columns
-from ._common import assemble, scale_factors
+from ._common import CHANNELS, assemble, scale_factors
 
 _FS_NAMES = ("fs", "sample_rate", "sampling_rate", "rate", "frequency", "sampling_frequency", "samplerate")
 _GROUPS = {"a": ("acc", "accel", "accelerometer", "acceleration", "a", "linear_acceleration", "imu_acc"),
@@ -253,8 +253,10 @@ def read_numpy(path: str | os.PathLike[str], *, fs=None, columns=None, scale=Non
             arr = arr[:, None]
         if arr.ndim != 2 or columns is None or isinstance(columns, Mapping) or len(columns) != arr.shape[1]:
             width = arr.shape[1] if arr.ndim == 2 else 1
+            names = ("time", *CHANNELS) if width == len(CHANNELS) + 1 else CHANNELS
             raise ValueError(f"{source}: an array of shape {arr.shape} has no column names; pass --columns with its "
-                             f"{width} names in order (e.g. --columns time,ax,ay,az,gx,gy,gz)")
+                             f"{width} names in order (e.g. --columns {','.join(names[:width])}"
+                             f"{'' if names[0] == 'time' else ', and --fs'})")
         variables = {name: arr[:, j] for j, name in enumerate(columns)}
         columns = None
     else:
