@@ -84,7 +84,22 @@ def test_a_dead_axis_is_left_out_and_reported_everywhere(sim):
     dead = table[table["axis"] == "ax"]
     assert len(dead) == 5 and dead["value"].isna().all() and dead["note"].str.contains("not analysed").all()
     assert result.summary()["skipped_axes"] == {"ax": result.skipped["ax"]}
-    assert result.kalibr_yaml is not None
+    assert (f"# LEFT OUT ax: not analysed ({result.skipped['ax']}); the accelerometer values below come from ay "
+            "only.\n") in result.kalibr_yaml
+
+
+def test_a_non_finite_sample_leaves_its_axis_out_and_says_so_once(sim):
+    data = sim.data.copy()
+    data[500, 2] = np.inf  # az: its mean is inf too
+    result = characterize(data, sim.fs, columns=sim.columns)
+    assert "az" not in result.fits and "non-finite value at sample index 500" in result.skipped["az"]
+    assert [f.message for f in result.warnings if f.axis == "az"] == [
+        f"not analysed, left out of the tables, plots and imu.yaml: {result.skipped['az']}"]
+    assert not [f for f in result.findings if "inf" in f.message.replace(result.skipped["az"], "")]
+    assert result.kalibr_yaml.startswith("# az: 1 spike sample(s) found; the axis was not analysed (LEFT OUT "
+                                         "below)\n")
+    assert "kept in the analysis" not in result.kalibr_yaml
+    assert "# LEFT OUT az: not analysed (y has a non-finite value" in result.kalibr_yaml
 
 
 def test_nothing_to_analyse_is_an_error():

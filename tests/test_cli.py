@@ -151,6 +151,22 @@ def test_a_constant_axis_is_reported_and_the_others_analysed(tmp_path, capsys):
     doc = yaml.safe_load((out / "imu.yaml").read_text())
     largest = max(summary["axes"][c]["si"]["N"]["value"] for c in ("gx", "gy"))
     assert doc["gyroscope_noise_density"] == pytest.approx(largest, rel=1e-12)
+    assert "# LEFT OUT gz: not analysed (constant: every sample is 0 deg/s; there is no noise to characterise (a " \
+           "dead or disconnected channel?)); the gyroscope values below come from gx, gy only.\n" \
+           in (out / "imu.yaml").read_text()
+
+
+@pytest.mark.parametrize("value", ["inf", "-inf"])
+def test_an_infinite_sample_is_an_error_naming_file_line_and_column(tmp_path, capsys, value):
+    log = _write_log(tmp_path / "log.csv", n=3000)
+    lines = log.read_text().splitlines()
+    lines[1001] = lines[1001].rsplit(",", 1)[0] + f",{value}"  # gz of file line 1002
+    log.write_text("\n".join(lines) + "\n")
+    assert main(["analyze", str(log), "--out", str(tmp_path / "o")]) == 1
+    err = capsys.readouterr().err
+    assert err == (f"imuavar: error: {log}: 1 row(s) with missing, NaN, infinite or unparsable values: line 1002: "
+                   f"gz={float(value):+} (not finite). Fix or remove these rows (nothing is dropped silently).\n")
+    assert not (tmp_path / "o" / "imu.yaml").exists()
 
 
 def test_summary_keeps_its_schema_and_adds_versions(tmp_path, capsys):

@@ -51,6 +51,28 @@ def test_a_real_gap_is_one_line_then_segments_work(tmp_path, capsys):
     code, out, err = _run(capsys, ["analyze", str(log), "--out", str(tmp_path / "o"), "--on-gap", "segments",
                                    "--json"])
     assert code == 0 and json.loads(out)["n_samples"] == 2993 and "2 gap-free segments" in err
+    code, _, err = _run(capsys, ["analyze", str(log), "--out", str(tmp_path / "o")])
+    assert err.strip().endswith("or --ignore-time --fs 100 to take the samples as evenly spaced at that rate")
+    code, out, err = _run(capsys, ["analyze", str(log), "--out", str(tmp_path / "o"), "--ignore-time", "--fs",
+                                   "100", "--json"])  # what the error suggests works
+    assert code == 0, err
+    assert json.loads(out)["n_samples"] == 2993
+
+
+def test_ignore_time_on_a_bag_is_not_a_contradiction(tmp_path, capsys):
+    from test_read_bags import write_bag
+
+    n = 3000
+    rng = np.random.default_rng(2)
+    late = usb_packets(sample_times(n, 200.0), rng)  # bursty host stamps: a jitter statement naming the unit
+    t_ns = 1_700_000_000_000_000_000 + np.round(late * 1e9).astype(np.int64)
+    bag = write_bag(tmp_path / "rec.bag", "ros1", t_ns, rng.normal(size=(n, 3)) * 0.002,
+                    rng.normal(size=(n, 3)) * 0.02 + [0, 0, 9.81])
+    code, out, _ = _run(capsys, ["analyze", str(bag), "--out", str(tmp_path / "o")])
+    assert code == 0 and "time stamps (ns, ROS time): a line at" in out and "given (--time-unit)" not in out
+    code, out, err = _run(capsys, ["analyze", str(bag), "--out", str(tmp_path / "o"), "--ignore-time", "--fs", "200",
+                                   "--json"])
+    assert code == 0 and "contradicts" not in err and json.loads(out)["fs_hz"] == 200.0
 
 
 def test_time_unit_delimiter_and_decimal_comma_reach_the_reader(tmp_path, capsys):

@@ -69,7 +69,19 @@ def test_gaps_refused_with_the_flag(tmp_path, capsys):
     assert main(["convert", str(log), str(tmp_path / "g.zarr")]) == 1
     assert "--on-gap segments" in capsys.readouterr().err
     assert main(["convert", str(log), str(tmp_path / "g.zarr"), "--on-gap", "segments"]) == 1
-    assert "streams gap-free logs only" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "streams gap-free logs only" in err and "or pass --ignore-time --fs 200 (the samples" in err
+    assert main(["convert", str(log), str(tmp_path / "g.zarr"), "--ignore-time", "--fs", "200"]) == 0
+
+
+def test_an_infinite_value_is_refused_naming_its_line(tmp_path, capsys):
+    log = _csv(tmp_path / "log.csv", n=1000)
+    lines = log.read_text().splitlines()
+    lines[401] = lines[401].rsplit(",", 1)[0] + ",-inf"
+    log.write_text("\n".join(lines) + "\n")
+    assert main(["convert", str(log), str(tmp_path / "i.zarr")]) == 1
+    assert "line 402: az=-inf (not finite)" in capsys.readouterr().err
+    assert not (tmp_path / "i.zarr").exists()
 
 
 def test_other_formats_are_read_whole_and_said_so(tmp_path, capsys):

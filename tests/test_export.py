@@ -98,3 +98,17 @@ def test_bad_kalibr_arguments():
     with pytest.raises(ValueError, match="update_rate must be a positive rate"):
         to_kalibr_yaml(fit, acc, float("nan"))
     assert read_like_kalibr(to_kalibr_yaml(fit, acc, 100.0, missing="upper-bound"))["gyroscope_random_walk"] > 0
+
+
+def test_left_out_axes_are_named_with_the_axes_used():
+    res = allan_variance(mpu9250(2**12, 100.0, seed=2).data[:, [0, 3, 4]], 100.0, "log")
+    ax, gx, gy = fit_noise(res, unit=["m/s^2", "deg/s", "deg/s"])
+    text = to_kalibr_yaml({"gx": gx, "gy": gy}, {"ax": ax}, 100.0, missing="upper-bound",
+                          left_out={"gyro": {"gz": "constant"}, "accel": {"ay": "dead", "az": "dead"}})
+    assert ("# LEFT OUT ay: not analysed (dead); the accelerometer values below come from ax only.\n"
+            "# LEFT OUT az: not analysed (dead); the accelerometer values below come from ax only.\n"
+            "# LEFT OUT gz: not analysed (constant); the gyroscope values below come from gx, gy only.\n") in text
+    plain = to_kalibr_yaml({"gx": gx, "gy": gy}, {"ax": ax}, 100.0, missing="upper-bound")
+    assert "LEFT OUT" not in plain and yaml.safe_load(plain) == yaml.safe_load(text)
+    with pytest.raises(ValueError, match="left_out keys must be 'accel' or 'gyro'"):
+        to_kalibr_yaml(gx, ax, 100.0, missing="upper-bound", left_out={"mag": {"mx": "dead"}})

@@ -164,6 +164,24 @@ def test_lost_messages_are_gaps(samples, tmp_path):
         read(path)
     df = read(path, time=TimeOptions(on_gap="segments"))
     assert df.attrs["segments"] == ((0, 1000), (1000, N - 5))
+    with pytest.raises(GapError, match=r"or --ignore-time --fs 200 to take the samples as evenly spaced"):
+        read(path)
+    even = read(path, fs=200.0, time=TimeOptions(ignore=True))  # the suggestion works on a bag
+    assert len(even) == N - 5 and even.attrs["fs"] == 200.0 and even.attrs["timeline"].gaps == ()
+
+
+def test_bag_stamps_are_ns_without_a_time_unit_flag(samples, bags, tmp_path):
+    from _stamps import sample_times, usb_packets
+
+    _, gyro, acc = samples
+    late = usb_packets(sample_times(N, FS), np.random.default_rng(6))  # bursty host stamps: a jitter statement
+    warnings = read(write_bag(tmp_path / "jitter", "mcap", T0_NS + np.round(late * 1e9).astype(np.int64), gyro,
+                              acc)).attrs["warnings"]
+    assert any(w.startswith("time stamps (ns, ROS time): a line at 200") for w in warnings), warnings
+    assert not [w for w in warnings if "--time-unit" in w]
+    with pytest.raises(ValueError, match=r"sampling frequency unknown .*pass --fs in Hz or use the time column "
+                                         r"\(drop --ignore-time\)"):
+        read(bags["ros1"], time=TimeOptions(ignore=True))
 
 
 def test_bag_flags_that_do_not_apply(bags):

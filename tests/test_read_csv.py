@@ -288,7 +288,9 @@ def test_gap_is_an_error_naming_time_line_and_flag(tmp_path):
         read_csv(path)
     msg = str(err.value)
     assert msg.startswith(str(path)) and "2 sample(s) missing before t = 0.05 s (sample 3, line 5)" in msg
-    assert "--on-gap segments" in msg and "--on-gap interpolate --max-gap N" in msg and "--ignore-time" in msg
+    assert "--on-gap segments" in msg and "--on-gap interpolate --max-gap N" in msg
+    assert msg.endswith("or --ignore-time --fs 100 to take the samples as evenly spaced at that rate")
+    assert len(read_csv(path, fs=100.0, time=TimeOptions(ignore=True))) == 6  # the suggestion works
     _no_keywords(msg)
     assert "\n" not in msg
 
@@ -311,8 +313,8 @@ def test_gap_segments_and_interpolate(tmp_path):
 # --------------------------------------------------------------------------------------------- bad rows
 def test_nan_and_unparsable_rows_give_line_numbers(tmp_path):
     nan = _write(tmp_path, MPU_HEADER + "1,2,3,4,5,6\n1,2,nan,4,5,6\n1,2,3,4,5,6\n1,2,3,4,,6\n", "nan.csv")
-    with pytest.raises(ValueError, match=r"2 row\(s\) with missing, NaN or unparsable values: line 7: az missing "
-                                         r"or NaN; line 9: gy missing or NaN"):
+    with pytest.raises(ValueError, match=r"2 row\(s\) with missing, NaN, infinite or unparsable values: line 7: "
+                                         r"az missing or NaN; line 9: gy missing or NaN"):
         read_csv(nan)
     bad = _write(tmp_path, MPU_HEADER + "1,2,3,4,5,6\n1,2,3,4,5,6\n1,2,3,x4,5,6\n", "bad.csv")
     with pytest.raises(ValueError, match=r"line 8: gx='x4'"):
@@ -320,6 +322,16 @@ def test_nan_and_unparsable_rows_give_line_numbers(tmp_path):
     extra = _write(tmp_path, "ax,ay\n1,2\n3,4,5\n", "extra.csv")
     with pytest.raises(ValueError, match="malformed row: Expected 2 fields in line 3, saw 3"):
         read_csv(extra, fs=1.0)
+
+
+@pytest.mark.parametrize("on_gap", [{}, {"on_gap": "segments"}, {"on_gap": "interpolate", "max_gap": 2}])
+def test_infinite_values_are_refused_like_nan(tmp_path, on_gap):
+    path = _write(tmp_path, "time,ax,gz\n0,1,2\n0.01,1,inf\n0.02,-Infinity,2\n0.03,1,2\n", "inf.csv")
+    with pytest.raises(ValueError) as err:
+        read_csv(path, time=TimeOptions(**on_gap))
+    assert str(err.value) == (f"{path}: 2 row(s) with missing, NaN, infinite or unparsable values: line 3: gz=+inf "
+                              "(not finite); line 4: ax=-inf (not finite). Fix or remove these rows (nothing is "
+                              "dropped silently).")
 
 
 def test_unparsable_value_in_a_later_chunk(tmp_path, monkeypatch):

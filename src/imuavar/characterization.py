@@ -468,10 +468,11 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
     if apart:  # each axis' check joined to its outcome
         axes, checks = outcomes[:len(cols)], outcomes[len(cols):]
         outcomes = [(checked, outcome) for checked, (_, outcome) in zip(checks, axes, strict=True)]
-    for col, ((finding, spike), _) in zip(cols, outcomes, strict=True):
+    for col, ((finding, spike), outcome) in zip(cols, outcomes, strict=True):
         if spike is not None:
             spikes[col] = spike
-            findings.append(Finding(*finding))
+            if not isinstance(outcome, ValueError):  # not analysed: its own warning says so, not "kept in"
+                findings.append(Finding(*finding))
     if not lazy:
         findings += [Finding(*f) for f in check_gravity(values, cols, unit_of)]
     for col, (_, outcome) in zip(cols, outcomes, strict=True):
@@ -498,10 +499,11 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
             raise ValueError(f"column {next(iter(skipped))}: {next(iter(skipped.values()))}"
                              + (f" (and the same for {', '.join(list(skipped)[1:])})" if len(skipped) > 1 else ""))
         raise ValueError(f"no axis could be analysed: {reasons}")
-    kalibr, kalibr_findings = _kalibr(fits, unit_of, fs, rostopic)
+    kalibr, kalibr_findings = _kalibr(fits, unit_of, fs, rostopic, skipped)
     if kalibr is not None and spikes:
         kalibr = "".join(f"# {col}: {s['count']} spike sample(s) "
-                         + ("replaced by the running median (--exclude-spikes)\n" if s["excluded"] else
+                         + ("found; the axis was not analysed (LEFT OUT below)\n" if col in skipped else
+                            "replaced by the running median (--exclude-spikes)\n" if s["excluded"] else
                             "kept in the analysis (--exclude-spikes replaces them)\n")
                          for col, s in spikes.items()) + kalibr
     return Characterization(source=source, fs=fs, n_samples=int(n_rows), columns=tuple(cols),
@@ -569,8 +571,8 @@ def misfit_label(fit: NoiseFit, term: str | None = None) -> str:
     return f"MISFIT: intervals {w.intervals if term is None else w.intervals_of(term)}"
 
 
-def _kalibr(fits: Mapping[str, NoiseFit], unit_of: Mapping[str, str], fs: float, rostopic: str | None
-            ) -> tuple[str | None, list[Finding]]:
+def _kalibr(fits: Mapping[str, NoiseFit], unit_of: Mapping[str, str], fs: float, rostopic: str | None,
+            skipped: Mapping[str, str]) -> tuple[str | None, list[Finding]]:
     by_kind: dict[str | None, dict[str, NoiseFit]] = {}
     for col, fit in fits.items():
         by_kind.setdefault(_units.sensor_kind(unit_of[col]), {})[col] = fit
@@ -578,8 +580,10 @@ def _kalibr(fits: Mapping[str, NoiseFit], unit_of: Mapping[str, str], fs: float,
         return None, [Finding("note", None, "imu.yaml not written: Kalibr needs both gyroscope (gx gy gz) and "
                                             "accelerometer (ax ay az) axes")]
     try:
+        left_out = {kind: {c: r for c, r in skipped.items() if _units.sensor_kind(unit_of[c]) == kind}
+                    for kind in ("gyro", "accel")}
         text = to_kalibr_yaml(by_kind["gyro"], by_kind["accel"], update_rate=fs, rostopic=rostopic,
-                              missing="upper-bound")
+                              missing="upper-bound", left_out=left_out)
     except ValueError as exc:
         return None, [Finding("note", None, f"imu.yaml not written: {exc}")]
     notes = [Finding("note", None, line[2:]) for line in text.splitlines()

@@ -184,4 +184,6 @@ def check_gravity(values: Sequence[np.ndarray], columns: Sequence[str], units: M
         return []
     si = [values[list(columns).index(c)] * rate_factor(units[c], "m/s^2") for c in triad]
     check = gravity_check(*si)
+    if not math.isfinite(check.magnitude):  # a non-finite sample: that axis is refused on its own, with its index
+        return []
     return [] if check.ok else [("warning", None, f"{check.describe()} (or the log is not static)")]

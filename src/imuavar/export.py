@@ -56,7 +56,8 @@ def _kalibr_values(fits, kind: str, role: str, missing: str) -> tuple[float, flo
 
 def to_kalibr_yaml(gyro_fit: NoiseFit | Iterable[NoiseFit], accel_fit: NoiseFit | Iterable[NoiseFit],
                    update_rate: float, path: str | Path | None = None, *, rostopic: str | None = None,
-                   missing: Literal["error", "upper-bound"] = "error") -> str:
+                   missing: Literal["error", "upper-bound"] = "error",
+                   left_out: Mapping[str, Mapping[str, str]] | None = None) -> str:
     """Kalibr ``imu.yaml`` from gyroscope and accelerometer fits, with every key Kalibr's reader needs.
 
     Kalibr's ``*_noise_density`` (sigma_g, sigma_a) and ``*_random_walk`` (sigma_bg, sigma_ba) are the
@@ -85,6 +86,9 @@ def to_kalibr_yaml(gyro_fit: NoiseFit | Iterable[NoiseFit], accel_fit: NoiseFit 
         raise ValueError, or write the term's 68 % upper bound (conservative for a Kalibr noise model) and
         say so in a comment of the file. An axis whose fit is a misfit (`imuavar.fit.FitWindow.misfit`) is
         named in a ``# MISFIT`` comment.
+    left_out : mapping, optional
+        Axes not analysed, by sensor: ``{"gyro": {"gy": reason}}`` (``"gyro"`` or ``"accel"``). Each is named
+        in a ``# LEFT OUT`` comment with its reason and the axes the sensor's values come from instead.
 
     Returns
     -------
@@ -121,6 +125,7 @@ def to_kalibr_yaml(gyro_fit: NoiseFit | Iterable[NoiseFit], accel_fit: NoiseFit 
               "# accelerometer m/s^2/sqrt(Hz), m/s^3/sqrt(Hz); gyroscope rad/s/sqrt(Hz), rad/s^2/sqrt(Hz).\n")
     for item in a_misfits + g_misfits:
         header += f"# MISFIT {item}; the values below rest on it (see noise_terms.md).\n"
+    header += _left_out_comments(left_out or {}, {"accel": accel_fit, "gyro": gyro_fit})
     for item in a_bounded + g_bounded:
         header += f"# {item}: not resolved by the data; its 68 % upper bound is used.\n"
     if rostopic is None:
@@ -133,6 +138,20 @@ def to_kalibr_yaml(gyro_fit: NoiseFit | Iterable[NoiseFit], accel_fit: NoiseFit 
         from ._outdir import write_text_atomic
 
         write_text_atomic(Path(path), text)
+    return text
+
+
+def _left_out_comments(left_out: Mapping[str, Mapping[str, str]], fits: Mapping[str, object]) -> str:
+    """``# LEFT OUT`` lines: an axis not analysed, why, and the axes its sensor's values come from."""
+    if set(left_out) - {"accel", "gyro"}:
+        raise ValueError(f"left_out keys must be 'accel' or 'gyro', got {sorted(left_out)}")
+    text = ""
+    for kind, sensor in (("accel", "accelerometer"), ("gyro", "gyroscope")):
+        used = fits[kind]
+        names = ", ".join(used) if isinstance(used, Mapping) else "the other axes"
+        for axis, reason in left_out.get(kind, {}).items():
+            text += (f"# LEFT OUT {axis}: not analysed ({reason}); the {sensor} values below come from "
+                     f"{names} only.\n")
     return text
 
 

@@ -330,7 +330,7 @@ def infer_unit(stamps: np.ndarray, name: str | None = None, period: float | None
 
 
 def analyze(stamps: np.ndarray, *, unit: str | None = None, name: str | None = None, fs: float | None = None,
-            first_line: int | None = None, overwrite: bool = False) -> Timeline:
+            first_line: int | None = None, overwrite: bool = False, unit_source: str | None = None) -> Timeline:
     """Analyse time stamps: unit, rate (the line's slope), jitter, gaps, duplicates and backward steps.
 
     Parameters
@@ -347,6 +347,8 @@ def analyze(stamps: np.ndarray, *, unit: str | None = None, name: str | None = N
         1-based file line of the first stamp, when stamps are consecutive lines.
     overwrite : bool
         Float64 `stamps` may be overwritten (by s from the first stamp), saving a copy of a long column.
+    unit_source : str, optional
+        Why `unit` is known, for messages, when the format fixes it (a bag's ns); default ``--time-unit``.
 
     Returns
     -------
@@ -392,7 +394,7 @@ def analyze(stamps: np.ndarray, *, unit: str | None = None, name: str | None = N
         if "would also be possible" in unit_source or "--time-unit" in unit_source:
             notes.append(f"time unit {unit}: {unit_source}")
     else:
-        unit_source = "given (--time-unit)"
+        unit_source = unit_source or "given (--time-unit)"
     t = rel
     if TIME_UNITS[unit] != 1.0:
         t *= TIME_UNITS[unit]
@@ -500,7 +502,7 @@ def regularize(values: dict[str, np.ndarray], timeline: Timeline, options: TimeO
             f"{prefix}{len(timeline.gaps)} gap(s) in the time stamps ({timeline.n_missing} sample(s) missing at "
             f"{timeline.fs_line:.6g} Hz), the first: {first.describe()}. Pass --on-gap segments to analyse the "
             f"gap-free stretches, --on-gap interpolate --max-gap N to fill gaps of up to N samples, or "
-            f"--ignore-time to take the samples as evenly spaced", timeline)
+            f"--ignore-time --fs {timeline.fs_line:.6g} to take the samples as evenly spaced at that rate", timeline)
     missing = np.zeros(n, dtype=np.int64)
     for g in timeline.gaps:
         missing[g.index] = g.missing

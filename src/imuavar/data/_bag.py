@@ -17,7 +17,7 @@ import re
 import sys
 from collections.abc import Mapping
 from contextlib import contextmanager
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from itertools import islice
 from operator import itemgetter
 from pathlib import Path
@@ -209,8 +209,8 @@ def read_bag(path: str | os.PathLike[str], *, topic: str | None = None, fs: floa
     if decoder.n_slow:
         warnings.append(f"{decoder.n_slow} message(s) of another layout were deserialised one by one")
     time_name = "header.stamp" if time.base == "header" else "record time"
-    return assemble(str(path), columns, stamps, time_name=time_name, time=replace(time, unit="ns"), fs=fs,
-                    scaled=scale is not None, attrs=attrs, warnings=warnings)
+    return assemble(str(path), columns, stamps, time_name=time_name, time=time, fs=fs,
+                    scaled=scale is not None, attrs=attrs, warnings=warnings, known_unit=("ns", "ROS time"))
 
 
 def _stamp_order(header: np.ndarray) -> tuple[np.ndarray, int]:

@@ -165,7 +165,8 @@ def frame_from_columns(values: Mapping[str, np.ndarray], index_s: np.ndarray, at
 
 def timing(source: str, stamps: np.ndarray | None, n: int, *, time_name: str | None, time: timeline.TimeOptions,
            fs: float | None, stated_fs: tuple[float, str] | None = None, first_line: int | None = None,
-           warnings: list[str] | None = None, own_stamps: bool = False) -> tuple[timeline.Timeline, list[str]]:
+           warnings: list[str] | None = None, own_stamps: bool = False, known_unit: tuple[str, str] | None = None
+           ) -> tuple[timeline.Timeline, list[str]]:
     """The log's `imuavar.timeline.Timeline` (from its stamps, ``--fs`` or the stated rate) and the findings so far.
 
     The first half of `assemble`, also used alone by readers that stream the samples (`imuavar.data._stream`).
@@ -176,8 +177,9 @@ def timing(source: str, stamps: np.ndarray | None, n: int, *, time_name: str | N
         raise ValueError(f"--fs must be a positive number of Hz, got {fs!r}")
     if stamps is not None and not time.ignore:
         try:
-            tl = timeline.analyze(stamps, unit=time.unit, name=time_name, fs=fs, first_line=first_line,
-                                  overwrite=own_stamps)
+            unit, why = known_unit if known_unit is not None and time.unit is None else (time.unit, None)
+            tl = timeline.analyze(stamps, unit=unit, name=time_name, fs=fs, first_line=first_line,
+                                  overwrite=own_stamps, unit_source=why)
         except ValueError as exc:
             raise ValueError(f"{source}: time column {time_name!r}: {exc}") from None
         if stated_fs is not None and fs is None:
@@ -205,7 +207,8 @@ def timing(source: str, stamps: np.ndarray | None, n: int, *, time_name: str | N
 def assemble(source: str, values: dict[str, np.ndarray], stamps: np.ndarray | None, *, time_name: str | None,
              time: timeline.TimeOptions, fs: float | None, stated_fs: tuple[float, str] | None = None,
              first_line: int | None = None, scaled: bool = False, attrs: Mapping[str, Any] | None = None,
-             warnings: list[str] | None = None, own_stamps: bool = False) -> pd.DataFrame:
+             warnings: list[str] | None = None, own_stamps: bool = False,
+             known_unit: tuple[str, str] | None = None) -> pd.DataFrame:
     """Timing, ``--on-gap``, raw-count check and attrs: the last step of every reader.
 
     Parameters
@@ -232,6 +235,8 @@ def assemble(source: str, values: dict[str, np.ndarray], stamps: np.ndarray | No
         The reader's own attrs and findings.
     own_stamps : bool
         `stamps` belongs to the reader: it is overwritten (its buffer becomes the time index).
+    known_unit : (str, str), optional
+        The stamps' unit when the format fixes it, and why (a bag's ``("ns", "ROS time")``); no ``--time-unit``.
 
     Returns
     -------
@@ -240,7 +245,7 @@ def assemble(source: str, values: dict[str, np.ndarray], stamps: np.ndarray | No
     """
     n = len(next(iter(values.values())))
     tl, found = timing(source, stamps, n, time_name=time_name, time=time, fs=fs, stated_fs=stated_fs,
-                       first_line=first_line, warnings=warnings, own_stamps=own_stamps)
+                       first_line=first_line, warnings=warnings, own_stamps=own_stamps, known_unit=known_unit)
     buffer = stamps if own_stamps and stamps is not None and stamps.dtype == np.float64 else None
     out, slots, segments, inserted = timeline.regularize(values, tl, time, source, out=buffer)
     if inserted:

@@ -4,7 +4,7 @@ The file may start with ``key,value`` metadata lines (the MPU-6050 logs of ImuCa
 ``Logging Type,1``), then a column-name line, then rows; or a names line only; or rows only (then
 ``--columns`` names the fields). Lines starting with ``#`` before the data are comments. Rows are read in
 chunks straight into float64 columns, only the columns used (a text column such as ``rostopic echo -p``'s
-``frame_id`` is never parsed). Every row is checked: NaN, empty fields and unparsable values are errors
+``frame_id`` is never parsed). Every row is checked: NaN, infinite, empty and unparsable values are errors
 giving the file's line numbers; nothing is dropped or filled silently. A time column of ISO 8601 date-times
 (``2026-01-01T12:00:00.010``, with ``Z`` or an offset, or none for UTC) is read as seconds from its first stamp.
 """
@@ -84,7 +84,7 @@ def read_csv(path: str | os.PathLike[str], *, fs: float | None = None,
     Raises
     ------
     ValueError
-        Unreadable, empty or header-only file, unknown or missing column, NaN or unparsable rows (with line
+        Unreadable, empty or header-only file, unknown or missing column, NaN, infinite or unparsable rows (with line
         numbers), unknown rate, or gaps not accepted by ``--on-gap`` (`imuavar.timeline.GapError`).
 
     Examples
@@ -379,15 +379,15 @@ def iter_chunks(src: TextSource, layout: CsvLayout, names: list[str], use: list[
 
 
 def check_problems(src: TextSource, layout: CsvLayout, problems: list[tuple[int, str]], n: int) -> None:
-    """ValueError listing the rows with missing, NaN or unparsable values among the first `n` data rows."""
+    """ValueError listing the rows with missing, NaN, infinite or unparsable values among the first `n` data rows."""
     last_line = layout.first_data_line + n - 1
     problems = [(ln, what) for ln, what in problems if ln <= last_line]
     if problems:
         lines = sorted(problems)
         listed = "; ".join(f"line {ln}: {what}" for ln, what in lines[:_MAX_LISTED])
         more = f" (and {len(lines) - _MAX_LISTED} more)" if len(lines) > _MAX_LISTED else ""
-        raise ValueError(f"{src.path}: {len({ln for ln, _ in lines})} row(s) with missing, NaN or unparsable "
-                         f"values: {listed}{more}. Fix or remove these rows (nothing is dropped silently).")
+        raise ValueError(f"{src.path}: {len({ln for ln, _ in lines})} row(s) with missing, NaN, infinite or "
+                         f"unparsable values: {listed}{more}. Fix or remove these rows (nothing is dropped silently).")
     if n <= 0:
         raise ValueError(f"{src.path}: no data rows")
 
@@ -439,10 +439,12 @@ def _note_nan(chunk: pd.DataFrame, use: list[int], names: list[str], offset: int
               problems: list[tuple[int, str]]) -> None:
     known = {ln for ln, _ in problems}
     for i in use:
-        for r in np.flatnonzero(np.isnan(chunk[i].to_numpy(dtype=np.float64, copy=False))):
+        col = chunk[i].to_numpy(dtype=np.float64, copy=False)
+        for r in np.flatnonzero(~np.isfinite(col)):
             line = first_line + offset + int(r)
             if line not in known:
-                problems.append((line, f"{names[i]} missing or NaN"))
+                problems.append((line, f"{names[i]} missing or NaN" if np.isnan(col[r]) else
+                                 f"{names[i]}={col[r]:+} (not finite)"))
 
 
 def _meta_get(meta: Mapping[str, str], key: str) -> str | None:
