@@ -32,7 +32,7 @@ from .accuracy._noise_id import MIN_AVERAGES
 from .avar import AllanResult, allan_variance, cluster_sizes, segmented_avar
 from .checks import check_column, check_gravity
 from .deviations import DeviationResult, hadamard_variance, modified_allan_variance
-from .export import nominal_rate, to_kalibr_yaml
+from .export import _log_kalibr_yaml, nominal_rate
 from .fit import NoiseFit, fit_noise
 from .model import TERMS
 
@@ -499,7 +499,8 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
             raise ValueError(f"column {next(iter(skipped))}: {next(iter(skipped.values()))}"
                              + (f" (and the same for {', '.join(list(skipped)[1:])})" if len(skipped) > 1 else ""))
         raise ValueError(f"no axis could be analysed: {reasons}")
-    kalibr, kalibr_findings = _kalibr(fits, unit_of, fs, rostopic, skipped)
+    kalibr, kalibr_notes = _log_kalibr_yaml(fits, unit_of, fs, rostopic, skipped)
+    kalibr_findings = [Finding("note", None, note) for note in kalibr_notes]
     if kalibr is not None and spikes:
         kalibr = "".join(f"# {col}: {s['count']} spike sample(s) "
                          + ("found; the axis was not analysed (LEFT OUT below)\n" if col in skipped else
@@ -569,26 +570,6 @@ def misfit_label(fit: NoiseFit, term: str | None = None) -> str:
     if w.outside_band:
         return "MISFIT: not a result (intervals withheld)"
     return f"MISFIT: intervals {w.intervals if term is None else w.intervals_of(term)}"
-
-
-def _kalibr(fits: Mapping[str, NoiseFit], unit_of: Mapping[str, str], fs: float, rostopic: str | None,
-            skipped: Mapping[str, str]) -> tuple[str | None, list[Finding]]:
-    by_kind: dict[str | None, dict[str, NoiseFit]] = {}
-    for col, fit in fits.items():
-        by_kind.setdefault(_units.sensor_kind(unit_of[col]), {})[col] = fit
-    if not (by_kind.get("gyro") and by_kind.get("accel")):
-        return None, [Finding("note", None, "imu.yaml not written: Kalibr needs both gyroscope (gx gy gz) and "
-                                            "accelerometer (ax ay az) axes")]
-    try:
-        left_out = {kind: {c: r for c, r in skipped.items() if _units.sensor_kind(unit_of[c]) == kind}
-                    for kind in ("gyro", "accel")}
-        text = to_kalibr_yaml(by_kind["gyro"], by_kind["accel"], update_rate=fs, rostopic=rostopic,
-                              missing="upper-bound", left_out=left_out)
-    except ValueError as exc:
-        return None, [Finding("note", None, f"imu.yaml not written: {exc}")]
-    notes = [Finding("note", None, line[2:]) for line in text.splitlines()
-             if "upper bound is used" in line or "is a placeholder" in line]
-    return text, notes
 
 
 def _axis_summary(fit: NoiseFit) -> dict:

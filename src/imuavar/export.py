@@ -182,3 +182,27 @@ def nominal_rate(rate: float) -> float:
     if whole > 0 and abs(rate - whole) <= 0.005 * whole:
         return whole
     return float(f"{rate:.6g}")
+
+
+def _log_kalibr_yaml(fits: Mapping[str, NoiseFit], unit_of: Mapping[str, str], fs: float, rostopic: str | None,
+                    skipped: Mapping[str, str]) -> tuple[str | None, list[str]]:
+    """imu.yaml of a log's fitted axes (`imuavar.characterize`'s), or None, and the notes to report: why it was
+    not written, or which of its values are upper bounds or placeholders.
+
+    ``fits`` by column, ``unit_of`` each column's rate unit, ``fs`` the rate (Hz), ``skipped`` the columns not
+    analysed, with the reason (named in the file where their sensor's values come from the other axes).
+    """
+    by_kind: dict[str | None, dict[str, NoiseFit]] = {}
+    for col, fit in fits.items():
+        by_kind.setdefault(_units.sensor_kind(unit_of[col]), {})[col] = fit
+    if not (by_kind.get("gyro") and by_kind.get("accel")):
+        return None, ["imu.yaml not written: Kalibr needs both gyroscope (gx gy gz) and accelerometer (ax ay az) "
+                      "axes"]
+    try:
+        left_out = {kind: {c: r for c, r in skipped.items() if _units.sensor_kind(unit_of[c]) == kind}
+                    for kind in ("gyro", "accel")}
+        text = to_kalibr_yaml(by_kind["gyro"], by_kind["accel"], update_rate=fs, rostopic=rostopic,
+                              missing="upper-bound", left_out=left_out)
+    except ValueError as exc:
+        return None, [f"imu.yaml not written: {exc}"]
+    return text, [line[2:] for line in text.splitlines() if "upper bound is used" in line or "is a placeholder" in line]
