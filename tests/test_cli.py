@@ -390,3 +390,22 @@ def test_a_record_too_short_and_a_closed_pipe(tmp_path, capsys):
     run.stdout.close()
     assert run.wait(timeout=300) == 141 and "Broken pipe" not in run.stderr.read()
     assert (tmp_path / "p" / "summary.json").exists()
+
+
+def test_a_doubt_about_the_units_reaches_imu_yaml(tmp_path, capsys):
+    """An accelerometer log in g read as m/s^2, or raw counts read as units, makes every imu.yaml value wrong by
+    a constant factor: the console's warning is also the file's first lines."""
+    log = _write_log(tmp_path / "log.csv")
+    data = np.loadtxt(log, delimiter=",", skiprows=1)
+    in_g = data.copy()
+    in_g[:, 1:4] /= 9.80665
+    counts = np.column_stack([data[:, 0], np.round(data[:, 1:4] / 9.80665 * 16384),
+                              np.round(data[:, 4:] * 131 * 100)])
+    for name, rows, fmt, doubt in (("g.csv", in_g, "%.9g", "# UNITS? static accelerometers: mean magnitude"),
+                                   ("counts.csv", counts, ["%.6f"] + ["%d"] * 6, "raw sensor counts?")):
+        path = tmp_path / name
+        np.savetxt(path, rows, delimiter=",", header="time_s,ax,ay,az,gx,gy,gz", comments="", fmt=fmt)
+        assert main(["analyze", str(path), "--out", str(tmp_path / f"o-{name}")]) == 0
+        printed = capsys.readouterr().out
+        first = (tmp_path / f"o-{name}" / "imu.yaml").read_text().splitlines()[0]
+        assert first.startswith("# UNITS? ") and doubt in first and first[len("# UNITS? "):] in printed

@@ -473,8 +473,11 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
             spikes[col] = spike
             if not isinstance(outcome, ValueError):  # not analysed: its own warning says so, not "kept in"
                 findings.append(Finding(*finding))
+    unit_doubts = [str(w) for w in frame_attrs.get("unit_warnings", [])]  # the reader's: raw counts?
     if not lazy:
-        findings += [Finding(*f) for f in check_gravity(values, cols, unit_of)]
+        gravity = [Finding(*f) for f in check_gravity(values, cols, unit_of)]
+        findings += gravity
+        unit_doubts += [f.message for f in gravity]
     for col, (_, outcome) in zip(cols, outcomes, strict=True):
         if isinstance(outcome, ValueError):
             skipped[col] = str(outcome)
@@ -507,6 +510,8 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
                             "replaced by the running median (--exclude-spikes)\n" if s["excluded"] else
                             "kept in the analysis (--exclude-spikes replaces them)\n")
                          for col, s in spikes.items()) + kalibr
+    if kalibr is not None and unit_doubts:  # values in the wrong unit would be wrong by a constant factor
+        kalibr = "".join(f"# UNITS? {' '.join(d.split())}\n" for d in unit_doubts) + kalibr
     return Characterization(source=source, fs=fs, n_samples=int(n_rows), columns=tuple(cols),
                             units=dict(unit_of), method=method, grid=grid, results=results, bands=bands,
                             fits=fits, skipped=skipped, findings=tuple(findings + kalibr_findings),

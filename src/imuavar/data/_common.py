@@ -253,11 +253,13 @@ def assemble(source: str, values: dict[str, np.ndarray], stamps: np.ndarray | No
                      f"{len(tl.gaps)} gap(s) (they lower the short-tau AVAR slightly)")
     if len(segments) > 1:
         found.append(f"--on-gap segments: {len(segments)} gap-free segments, analysed with exact term counts")
+    unit_warnings = []
     if not scaled:
         warning = raw_count_warning(out)
         if warning:
-            found.append(f"{source}: {warning}")
+            unit_warnings.append(f"{source}: {warning}")
+            found.append(unit_warnings[-1])
     meta: dict[str, Any] = dict(attrs or {})
     meta.update(fs=float(tl.fs), source=source, timeline=tl, warnings=found, segments=tuple(segments),
-                fs_source=tl.fs_source, time_column=None if time.ignore else time_name)
+                fs_source=tl.fs_source, time_column=None if time.ignore else time_name, unit_warnings=unit_warnings)
     return frame_from_columns(out, np.divide(slots, tl.fs, out=slots), meta)
