@@ -238,18 +238,20 @@ def fit_real(result, y: np.ndarray | None, unit: str | None, *, tau_range: tuple
         chi2, dof, _ = curve.chi2(first, last)
         window = _tau_window.WindowChoice(first, last, float(tau[first]), float(tau[last]), chi2, dof, math.nan,
                                           np.full(tau.size, np.nan), gauss_markov=bool(gauss_markov))
+    lo, hi = window.tau_min, window.tau_max
+    keep = (tau >= lo) & (tau <= hi)
+
     def judged(gm: bool):
-        """The final fit with or without the Gauss-Markov term, and the misfit rule's verdict on it: the
-        band the data would have if the fitted model held (EDF from the noise type that dominates the model
+        """`_final_fit` in the window with or without the Gauss-Markov term, and the misfit rule's verdict on it:
+        the band the data would have if the fitted model held (EDF from the noise type that dominates the model
         at each tau: a mis-identified type from a short record's few averages would make it far too narrow)."""
-        fitted = _final_fit(curve, window.first, window.last, gm, unit, result.method)
-        fit, alpha_model = fitted[0], fitted[2]
-        keep = (tau >= window.tau_min) & (tau <= window.tau_max)
+        final = _final_fit(curve, window.first, window.last, gm, unit, result.method)
+        fit, alpha_model = final[0], final[2]
         edf = _edf(alpha_model, np.asarray(result.m)[keep], int(result.n_samples), bool(result.overlapping))
         band = chi2_interval(avar[keep], edf, _tau_window.BAND_CI)
         report = _tau_window.misfit_report(fit.chi2, fit.dof, tau[keep], fit.model_avar + f_avar[keep], band.low,
                                            band.high, edf=edf)
-        return fitted, report
+        return final, report
 
     (fit, filter_c, _, fitted), report = judged(window.gauss_markov)
     hint = ""
@@ -271,13 +273,11 @@ def fit_real(result, y: np.ndarray | None, unit: str | None, *, tau_range: tuple
         findings.append(("note", f"N's 68 % interval widened by {start_factor:.3g}: N from the window's start and "
                                  "from one point later differ by more than sampling explains (their excess over "
                                  "sampling, an estimate of the start's squared bias, joined to N's variance)"))
-    lo, hi = window.tau_min, window.tau_max
     if filter_c > 0:
         deficit = 3.0 * filter_c / lo**2 / float(fit.model_avar[0] + 3.0 * filter_c / lo**2)
         findings.append(("note", f"the curve's 1/tau**2 term is negative (a low-pass filter's signature, "
                                  f"modelled): at tau = {lo:.3g} s the AVAR is {deficit:.1%} below the white-noise "
                                  "line"))
-    keep = (tau >= lo) & (tau <= hi)
     if report.misfit:
         if report.outside_band:
             terms_out = tuple(_withhold(t) for t in fit.term_list)

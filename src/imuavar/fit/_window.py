@@ -100,7 +100,7 @@ GM_MIN_FACTOR = 10.0  # a Gauss-Markov correlation time below 10 tau_min would m
 def gm_testable(tau: np.ndarray, first: int, last: int, dof: int) -> bool:
     """Whether the window ``[first, last]`` has room for a hump: correlation times from 10 tau_min to tau_max,
     over at least a decade, and degrees of freedom left for its two parameters."""
-    return dof > 2 and bool(tau[last] >= 100.0 * tau[first])
+    return dof > 2 and bool(tau[last] >= 10.0 * GM_MIN_FACTOR * tau[first])
 
 
 def gm_grid(tau: np.ndarray) -> np.ndarray:
