@@ -16,14 +16,15 @@ at 68 % (``sqrt(0.68 * 0.32 / n)``), how often the misfit rule fired, and the z 
 over the interval's half on its side: its median (a bias) and robust spread (intervals too narrow when > 1).
 The random combinations are also split by whether the record holds a Gauss-Markov hump (the truth's, not the
 fit's): a hump the likelihood-ratio test cannot see is the one effect the curve does not identify.
-Targets (issue 11): median N within 3 %, B within 15 %, K within 30 %, coverage 60-76 %. 160 records per row
-(binomial standard error 3.7 %) make the coverage verdict mean something: a calibrated 68 % interval falls outside
-60-76 % on 160 records with probability 2.7 %, on 40 records with probability 24 % (exact binomial; 27 rows of 40
-would show six or seven failures by chance alone).
+Targets (issue 11): median N within 3 %, B within 15 %, K within 30 %, coverage 60-76 %. 320 records per row
+(binomial standard error 2.6 %) make the coverage verdict of the whole table mean something: a calibrated 68 %
+interval passes all 24 single-effect cells (8 scenarios x N, B, K) with probability 0.958 on 320 records, 0.52 on
+160, 0.002 on 40 (exact binomial); 320 is the first multiple of 160 at which it reaches 95 % (docs/realfit-notes.md
+section 5).
 
-Usage: ``make validate-real`` or ``python scripts/validate_real_effects.py [--seeds 160] [--random 160]
+Usage: ``make validate-real`` or ``python scripts/validate_real_effects.py [--seeds 320] [--random 320]
 [--first-seed 0] [--n 1000000] [--jobs 2] [--out figures/...] [--from-raw]``; ``--first-seed`` starts every
-scenario's seeds there (fresh records for confirming a choice made on the committed seeds 0-159)
+scenario's seeds there (fresh records for confirming a choice made on the committed seeds 0-319)
 """
 
 from __future__ import annotations
@@ -175,8 +176,8 @@ def _single_thread() -> None:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", type=int, default=160, help="records per single-effect scenario")
-    parser.add_argument("--random", type=int, default=160, help="records of random combinations")
+    parser.add_argument("--seeds", type=int, default=320, help="records per single-effect scenario")
+    parser.add_argument("--random", type=int, default=320, help="records of random combinations")
     parser.add_argument("--first-seed", type=int, default=0, help="first seed of every scenario")
     parser.add_argument("--n", type=int, default=1_000_000)
     parser.add_argument("--jobs", type=int, default=2)
