@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from imuavar import allan_variance
 from imuavar.checks import find_spikes, gravity_check, remove_spikes
-from imuavar.sensor_effects import DecimationFilter, SensorEffects, Sinusoid, Spikes
+from imuavar.sensor_effects import DecimationFilter, Resonance, SensorEffects, Sinusoid, Spikes
 from imuavar.signatures import filter_signature, spectral_features
 from imuavar.simulate import NoiseModel
 from imuavar.units import G0
@@ -50,6 +50,26 @@ def test_taking_the_feature_out_leaves_the_rest():
 def test_no_features_in_power_law_noise(seed):
     y = NoiseModel(N=0.03, B=0.01, K=3e-4).simulate(N, FS, seed)
     assert spectral_features(y, FS).features == ()
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_a_resonance_too_wide_to_take_out_leaves_no_fragments(seed):
+    """A 20 Hz resonance of Q 10 (core about 2 Hz, 10 % of its frequency) is not a narrow feature; the ragged
+    edges of its core, where the smoothed periodogram crosses 1.5x the background back and forth, are not either
+    (they were returned as lines at 19.0 and 21.2 Hz and a part of the resonance taken out of the curve)."""
+    sd = 0.035 * math.sqrt(FS)
+    sensor = SensorEffects(NoiseModel(N=0.035), resonances=(Resonance(20.0, 0.6 * sd, q=10.0),))
+    y = sensor.simulate(1_000_000, FS, seed).y
+    assert spectral_features(y, FS).features == ()
+
+
+def test_a_line_far_from_a_wide_feature_is_still_found():
+    """The wide-feature rule leaves a narrow line alone when the wide feature is far from it (8 Hz and 30 Hz)."""
+    sd = 0.035 * math.sqrt(FS)
+    sensor = SensorEffects(NoiseModel(N=0.035), lines=(Sinusoid(8.0, 0.3 * sd),),
+                           resonances=(Resonance(30.0, 0.6 * sd, q=10.0),))
+    feats = spectral_features(sensor.simulate(1_000_000, FS, 0).y, FS)
+    assert [round(f.freq, 1) for f in feats.features] == [8.0]
 
 
 def test_filter_signature():

@@ -135,6 +135,11 @@ def _background(freqs: np.ndarray, power: np.ndarray) -> np.ndarray:
     return np.exp(np.interp(log_f, centres, np.log(med))) / math.log(2.0)
 
 
+def _grow(a: int, b: int, half: np.ndarray) -> int:
+    """Bins a feature's core ``[a, b)`` is widened by on each side: twice its width and its smoothing."""
+    return int(_WINGS * (b - a)) + int(half[a])
+
+
 @functools.lru_cache(maxsize=8)
 def _windows(n_bins: int, false_alarm: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Per bin of an ``n_bins`` periodogram: the smoothing half-width (bins), the window's first and past-last
@@ -167,7 +172,9 @@ def spectral_features(y: np.ndarray, fs: float, *, false_alarm: float = 1e-3, mi
     twice the core's width on each side (a line's wings). Bins below the 50th (too few for a
     background) are not searched: lines slower than ``50 fs / n`` Hz appear as humps at long tau instead.
     A feature whose core is wider than 5 % of its frequency is not returned: the +-20 % median cannot see the background
-    under it, so its excess is unknown (a fitter leaves the taus it shapes out instead).
+    under it, so its excess is unknown (a fitter leaves the taus it shapes out instead); nor is a narrow core whose
+    band meets such a feature's (the wide feature's ragged edge: a resonance of Q 10 leaves a few such cores on
+    both sides of its own).
 
     Parameters
     ----------
@@ -217,14 +224,19 @@ def spectral_features(y: np.ndarray, fs: float, *, false_alarm: float = 1e-3, mi
     skirt = (smooth > _SKIRT) & (k >= _MIN_BINS)
     edges = np.diff(np.concatenate(([0], skirt.astype(np.int8), [0])))
     starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
+    cores = [(a, b) for a, b in zip(starts, stops, strict=True) if hot[a:b].any()]
+    # a line's wings (a wandering frequency, leakage) hold power below the core's threshold: the band is
+    # widened by a margin fixed by the core, not by the bins' own values, so the noise in it stays unbiased
+    grown = [(max(a - _grow(a, b, half), _MIN_BINS), min(b + _grow(a, b, half), k.size)) for a, b in cores]
+    wide = [band for (a, b), band in zip(cores, grown, strict=True)
+            if freqs[b - 1] - freqs[a] > _MAX_WIDTH * freqs[a]]
     bands = []
-    for a, b in zip(starts, stops, strict=True):
-        if not hot[a:b].any() or freqs[b - 1] - freqs[a] > _MAX_WIDTH * freqs[a]:
+    for (a, b), band in zip(cores, grown, strict=True):
+        # a wide feature's ragged edge, where the smoothed periodogram crosses 1.5x its background back and forth,
+        # leaves narrow cores beside it: they are its skirt, on a background the wide feature hides too
+        if any(band[0] < hi_w and lo_w < band[1] for lo_w, hi_w in wide):  # a wide band meets itself too
             continue
-        # a line's wings (a wandering frequency, leakage) hold power below the core's threshold: the band is
-        # widened by a margin fixed by the core, not by the bins' own values, so the noise in it stays unbiased
-        grow = int(_WINGS * (b - a)) + int(half[a])
-        bands.append([max(a - grow, _MIN_BINS), min(b + grow, k.size)])
+        bands.append(list(band))
     merged: list[list[int]] = []
     for band in bands:
         if merged and band[0] <= merged[-1][1]:
