@@ -579,3 +579,19 @@ def test_wls_weights_of_white_noise_and_a_ramp_are_the_covariance_plus_the_ramps
     cov = avar_covariance(res.m, n, fs, N=N, R=R) + np.diag(2 * ramp**2 / _edf_points(-2, res.m, n))
     x = np.column_stack([avar_model(res.tau, fs=fs, N=1.0), avar_model(res.tau, fs=fs, R=1.0)])
     np.testing.assert_allclose(fit.coef_cov, np.linalg.inv(x.T @ np.linalg.solve(cov, x)), rtol=1e-6, atol=0)
+
+
+@pytest.mark.parametrize("scale", [1e-3, 1e-6])
+def test_intervals_do_not_depend_on_the_unit_of_the_data(scale):
+    """The same curve in a unit ``scale`` times larger (AVAR x scale**2): every value and bound scales by
+    ``scale``. A tactical gyro's K**2 (1e-11 (deg/s)**2/s here after scaling) is smaller than brentq's default
+    absolute tolerance (2e-12), which put its bounds anywhere within it (a lower bound equal to the estimate)."""
+    n, fs = 2**20, 100.0
+    base = model_curve(n, fs, N=0.03, B=0.004, K=3e-4, R=2e-6)
+    noisy = base.avar * np.exp(np.random.default_rng(3).normal(0.0, 0.05, base.avar.size))
+    fits = [fit_noise(curve(noisy * f**2, n, fs, base.m), "wls") for f in (1.0, scale)]
+    for one, scaled in zip(fits[0].term_list, fits[1].term_list, strict=True):
+        for attr in ("value", "low", "high"):
+            a, b = getattr(one, attr), getattr(scaled, attr) / scale
+            # the root finder's tolerance is 1e-6 of the interval: bounds agree to a few 1e-6
+            assert b == pytest.approx(a, rel=1e-5, abs=0.0, nan_ok=True), (one.name, attr)

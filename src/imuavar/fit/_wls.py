@@ -242,11 +242,15 @@ class _WlsProblem:
             if above(hi) >= 0:
                 break
             hi = ck + 2.0 * (hi - ck)
-        hi = scipy.optimize.brentq(above, ck, hi, rtol=1e-6) if above(hi) >= 0 else math.inf
+        # brentq's default absolute tolerance (2e-12) is in the squared coefficient's unit: a K**2 of 1e-11
+        # (deg/s)**2/s would be located to within its own width. The tolerance is the interval's, so the bounds
+        # do not depend on the unit the data are in
+        xtol = 1e-6 * se0
+        hi = scipy.optimize.brentq(above, ck, hi, xtol=xtol, rtol=1e-6) if above(hi) >= 0 else math.inf
         # at x = 0 the model may have no variance left at all; 1e-9 c_k is 0 for a 68 % interval
         x_min, lo = 1e-9 * ck, 0.0
         if below(x_min) > 0:
-            lo = scipy.optimize.brentq(below, x_min, ck, rtol=1e-6)
+            lo = scipy.optimize.brentq(below, x_min, ck, xtol=xtol, rtol=1e-6)
         return lo, hi
 
     def chi2_at(self, names: Sequence[str], w: np.ndarray, log_t: float) -> float:
