@@ -58,6 +58,21 @@ def test_bad_rows_named_and_no_store_left(tmp_path, capsys):
     assert not any(tmp_path.glob("*.zarr")) and not any(tmp_path.glob(".bad.zarr*"))
 
 
+def test_rows_of_text_at_the_end_are_refused_naming_the_flag(tmp_path, capsys):
+    """Bad input: decimal commas after a first row of whole numbers, and a last line of text, were taken for
+    blank lines at the end: "1 data rows on the second pass, 2000 on the first", or the line dropped."""
+    log = tmp_path / "dc.csv"
+    log.write_text("time;gx\n0;0\n" + "".join(f"{10 * i};{(-1) ** i * 0.5}\n".replace(".", ",") for i in range(1, 600)))
+    assert main(["convert", str(log), str(tmp_path / "dc.zarr")]) == 1
+    err = capsys.readouterr().err
+    assert "599 row(s)" in err and "Line 3's gx='-0,5' is a number written with a decimal comma: pass --decimal-comma" in err
+    assert main(["convert", str(log), str(tmp_path / "dc.zarr"), "--decimal-comma"]) == 0
+    log = _csv(tmp_path / "log.csv", n=1000, extra="9.9,end,log\n\n")
+    assert main(["convert", str(log), str(tmp_path / "t.zarr")]) == 1
+    assert "line 1002: az='log'; line 1002: gx='end'" in capsys.readouterr().err
+    assert not any(tmp_path.glob("t.zarr*")) and not any(tmp_path.glob(".t.zarr*"))
+
+
 def test_trailing_blank_lines_are_not_samples(tmp_path):
     log = _csv(tmp_path / "log.csv", n=1000, extra="\n\n")
     _, info = convert_to_zarr(log, tmp_path / "b.zarr")

@@ -122,6 +122,31 @@ def test_decimal_comma_is_declared(tmp_path):
         read_csv(path, delimiter=",", decimal=",")
 
 
+def test_decimal_comma_without_the_flag_names_it(tmp_path):
+    """Bad input: a German/French Excel CSV (0,0123;0,0456) read without --decimal-comma gave "unparsable data
+    row", and one whose first rows are whole numbers "unparsable values: Fix or remove these rows"."""
+    t, v = _log()
+    text = _table(t, v, ";", ",")
+    with pytest.raises(ValueError) as err:
+        read_csv(_write(tmp_path, text))
+    assert str(err.value) == (f"{tmp_path / 'log.csv'}: line 2: {text.splitlines()[1]!r} holds numbers written "
+                              "with a decimal comma; pass --decimal-comma (the fields are separated by semicolon)")
+    whole = _table(t, np.round(v[:, [0, 0]]) * [1, 0], "\t", ",").splitlines()[:3]  # rows 1-2 of whole numbers
+    lines = whole + _table(t, v, "\t", ",").splitlines()[3:]
+    text = "\n".join(lines) + "\n"
+    with pytest.raises(ValueError, match=r"^.*: 399 row\(s\) with missing, NaN, .* Line 3's time='0,01' is a "
+                                         r"number written with a decimal comma: pass --decimal-comma\.$") as err:
+        read_csv(_write(tmp_path, text, "whole.csv"))
+    _no_keywords(str(err.value))
+    assert read_csv(_write(tmp_path, text, "whole.csv"), decimal=",").shape == (400, 2)
+
+
+def test_a_last_row_of_text_is_reported_not_dropped(tmp_path):
+    """Bad input: a last line of text ("end,of,log") was taken for a blank line after the data and dropped."""
+    with pytest.raises(ValueError, match=r"1 row\(s\) with .*: line 4: ax='end'"):
+        read_csv(_write(tmp_path, "ax\n1\n2\nend\n\n"), fs=1.0)
+
+
 @pytest.mark.parametrize("opener, suffix", [(gzip.open, ".csv.gz"), (bz2.open, ".csv.bz2"), (lzma.open, ".csv.xz"),
                                             (None, ".zip")])
 def test_compressed_csv(tmp_path, opener, suffix):

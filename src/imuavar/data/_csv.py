@@ -15,6 +15,7 @@ import csv
 import dataclasses
 import math
 import os
+import re
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -36,6 +37,8 @@ _DELIMITER_NAMES = {",": "comma", ";": "semicolon", "\t": "tab", "|": "pipe", " 
 _HEADER_SCAN_LINES = 10_000
 _CHUNK_ROWS = 1 << 18
 _MAX_LISTED = 10
+#: A cell of `check_problems`' list (``ax='-0,0123'``) that is a number with a decimal comma.
+_DECIMAL_COMMA_CELL = re.compile(r"='[-+]?\d*,\d+([eE][-+]?\d+)?'$")
 
 
 @dataclass(frozen=True)
@@ -212,8 +215,27 @@ def _scan(src: TextSource, delimiter: str | None, decimal: str) -> CsvLayout:
         if best is None or layout.n_fields > best.n_fields:
             best = layout
     if best is None:
+        _refuse_decimal_comma(src.path, lines, candidates, decimal)
         raise first_error  # type: ignore[misc]
     return best
+
+
+def _refuse_decimal_comma(path: Path, lines: list[tuple[int, str]], candidates: list[str], decimal: str) -> None:
+    """Raise naming ``--decimal-comma`` if the rows no delimiter could read are numbers written with decimal
+    commas (``0,0123;0,0456``: German or French Excel) under one of the `candidates` delimiters."""
+    if decimal != ".":
+        return
+    for d in candidates:
+        if d == ",":
+            continue
+        try:
+            layout = _scan_with(path, lines, d, ",")
+        except ValueError:
+            continue
+        row = next(s for n, s in lines if n == layout.first_data_line)
+        raise ValueError(f"{path}: line {layout.first_data_line}: {row!r} holds numbers written with a decimal "
+                         f"comma; pass --decimal-comma (the fields are separated by "
+                         f"{_DELIMITER_NAMES.get(d, repr(d))})")
 
 
 def _scan_with(path: Path, lines: list[tuple[int, str]], delimiter: str, decimal: str) -> CsvLayout:
@@ -323,16 +345,30 @@ def _seconds_from_origin(text: pd.Series, origin: list) -> pd.Series:
 def _read_chunks(src: TextSource, layout: CsvLayout, names: list[str], use: list[int], decimal: str,
                  encoding: str, dated: set[int] = frozenset(), origin: list | None = None) -> dict[int, np.ndarray]:
     out = _Columns(use, _row_bound(src, layout))
-    problems: list[tuple[int, str]] = []
+    problems = Problems()
     for chunk in iter_chunks(src, layout, names, use, decimal, encoding, problems, dated, origin):
         out.append(chunk)
-    n = out.n - _trailing_blank_rows(out, use)
+    n = out.n - _trailing_blank_rows(out, use, layout.first_data_line, problems.last_text)
     check_problems(src, layout, problems, n)
     return out.finish(n)
 
 
+class Problems(list):
+    """The bad cells found so far, as (file line, what); `last_text`: the last line with a cell of text that is
+    no number (0: none), so that rows up to it are never taken for blank lines after the data."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.last_text = 0
+
+    def text(self, line: int, name: str, value: str) -> None:
+        """Note the cell ``name`` of file line `line`, whose text `value` is no number."""
+        self.append((line, f"{name}={value!r}"))
+        self.last_text = max(self.last_text, line)
+
+
 def iter_chunks(src: TextSource, layout: CsvLayout, names: list[str], use: list[int], decimal: str, encoding: str,
-                problems: list[tuple[int, str]], dated: set[int] = frozenset(), origin: list | None = None
+                problems: Problems, dated: set[int] = frozenset(), origin: list | None = None
                 ) -> Iterator[pd.DataFrame]:
     """The data rows in consecutive chunks (columns `use`, float64; bad cells NaN, each noted in `problems` as
     (file line, what)); a malformed row raises. `check_problems` turns the notes into the error. Columns
@@ -345,7 +381,7 @@ def iter_chunks(src: TextSource, layout: CsvLayout, names: list[str], use: list[
             text = chunk[i]
             chunk[i] = _seconds_from_origin(text.fillna(""), origin)
             for r in np.flatnonzero(chunk[i].isna().to_numpy() & text.notna().to_numpy()):
-                problems.append((layout.first_data_line + offset + int(r), f"{names[i]}={text.iloc[r]!r}"))
+                problems.text(layout.first_data_line + offset + int(r), names[i], text.iloc[r])
         return chunk
     rows = _chunk_rows(len(names))
     offset = 0
@@ -386,8 +422,11 @@ def check_problems(src: TextSource, layout: CsvLayout, problems: list[tuple[int,
         lines = sorted(problems)
         listed = "; ".join(f"line {ln}: {what}" for ln, what in lines[:_MAX_LISTED])
         more = f" (and {len(lines) - _MAX_LISTED} more)" if len(lines) > _MAX_LISTED else ""
+        comma = next(((ln, what) for ln, what in lines if _DECIMAL_COMMA_CELL.search(what)), None)
+        fix = ("Fix or remove these rows (nothing is dropped silently)" if comma is None or layout.delimiter == ","
+               else f"Line {comma[0]}'s {comma[1]} is a number written with a decimal comma: pass --decimal-comma")
         raise ValueError(f"{src.path}: {len({ln for ln, _ in lines})} row(s) with missing, NaN, infinite or "
-                         f"unparsable values: {listed}{more}. Fix or remove these rows (nothing is dropped silently).")
+                         f"unparsable values: {listed}{more}. {fix}.")
     if n <= 0:
         raise ValueError(f"{src.path}: no data rows")
 
@@ -404,10 +443,12 @@ def _row_bound(src: TextSource, layout: CsvLayout, block: int = 1 << 24) -> int:
     return max(1, newlines - layout.first_data_line + 2)
 
 
-def _trailing_blank_rows(out: _Columns, use: list[int]) -> int:
-    """Rows at the end that are NaN in every used column (blank lines after the data)."""
+def _trailing_blank_rows(out: _Columns, use: list[int], first_line: int, last_text: int) -> int:
+    """Rows at the end that are NaN in every used column (blank lines after the data), after the last line
+    holding text that is no number, `last_text` (``end of log``: reported, not dropped)."""
     n = 0
-    while n < out.n and all(np.isnan(out.cols[i][out.n - 1 - n]) for i in use):
+    while (n < out.n and first_line + out.n - 1 - n > last_text
+           and all(np.isnan(out.cols[i][out.n - 1 - n]) for i in use)):
         n += 1
     return n
 
@@ -418,7 +459,7 @@ def _chunk_rows(n_fields: int) -> int:
 
 
 def _coerce_chunk(src: TextSource, kwargs: dict[str, Any], use: list[int], names: list[str], offset: int,
-                  first_line: int, problems: list[tuple[int, str]], dated: set[int] = frozenset(),
+                  first_line: int, problems: Problems, dated: set[int] = frozenset(),
                   origin: list | None = None) -> pd.DataFrame:
     """Re-read one chunk as text to name its unparsable cells; returns it with those cells NaN."""
     text = pd.read_csv(src.path, dtype=str, keep_default_na=False, na_filter=False, nrows=_chunk_rows(len(names)),
@@ -430,7 +471,7 @@ def _coerce_chunk(src: TextSource, kwargs: dict[str, Any], use: list[int], names
         numeric = col.str.replace(",", ".", regex=False) if kwargs["decimal"] == "," else col
         num = _seconds_from_origin(col, origin) if i in dated else pd.to_numeric(numeric, errors="coerce")
         for r in np.flatnonzero(num.isna().to_numpy() & ~col.isin(na_tokens).to_numpy()):
-            problems.append((first_line + offset + int(r), f"{names[i]}={col.iloc[r]!r}"))
+            problems.text(first_line + offset + int(r), names[i], col.iloc[r])
         out[i] = num.astype(np.float64)
     return out
 

@@ -159,7 +159,7 @@ def _channel_pieces(src, layout, names: list[str], order, decimal: str, scaled: 
     use = sorted({names.index(file_name) for file_name, _, _ in order})
     take = [names.index(file_name) for file_name, _, _ in order]
     factors = np.array([factor for _, _, factor in order])
-    problems: list[tuple[int, str]] = []
+    problems = _csv.Problems()
     rows = held = 0  # data rows so far (up to the last non-blank one); all-NaN rows after it (blank lines?)
     for chunk in _csv.iter_chunks(src, layout, names, use, decimal, src.encoding, problems):
         block = np.column_stack([chunk[i].to_numpy(dtype=np.float64) for i in take])
@@ -168,8 +168,9 @@ def _channel_pieces(src, layout, names: list[str], order, decimal: str, scaled: 
             warning = raw_count_warning({o: block[:, j] for j, (_, o, _) in enumerate(order)})
             if warning:
                 meta["warnings"].append(f"{src.path}: {warning} (judged on its first {len(block):,} rows)")
-        bad = np.isnan(block)
-        blank = bad.all(axis=1)
+        blank = np.isnan(block).all(axis=1)
+        first = layout.first_data_line + rows + held  # the file line of the chunk's first row
+        blank[: max(0, problems.last_text - first + 1)] = False  # rows up to a line of text are no blank lines
         keep = len(block) - (len(block) if blank.all() else int(np.argmin(blank[::-1])))
         if keep:
             rows += held + keep
