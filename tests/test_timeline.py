@@ -193,6 +193,9 @@ def test_interpolate_refuses_a_step_back():
     (dict(on_gap="interpolate"), "--on-gap interpolate needs --max-gap N"),
     (dict(on_gap="interpolate", max_gap=0), "--max-gap must be a positive whole number"),
     (dict(on_gap="interpolate", max_gap=2.5), "--max-gap must be a positive whole number"),
+    (dict(max_gap=3), r"^--max-gap 3 applies to --on-gap interpolate only \(--on-gap error would ignore it\): add "
+                      r"--on-gap interpolate, or drop --max-gap$"),
+    (dict(on_gap="segments", max_gap=3), r"--max-gap 3 applies to --on-gap interpolate only \(--on-gap segments"),
     (dict(base="arrival"), "--time-base must be one of header, record"),
     (dict(ignore=True, column="t"), "--ignore-time contradicts --time-column"),
 ])

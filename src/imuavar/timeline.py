@@ -87,7 +87,8 @@ class TimeOptions:
         ``--on-gap``: a gap is an error (default); or the gap-free stretches are analysed as segments; or
         gaps of up to `max_gap` samples are filled by linear interpolation.
     max_gap : int, optional
-        ``--max-gap``: the largest gap, in samples, that ``interpolate`` fills.
+        ``--max-gap``: the largest gap, in samples, that ``interpolate`` fills (refused with another
+        ``on_gap``, which would ignore it).
     base : {"header", "record"}
         ``--time-base`` for bags and rostopic exports: the message's ``header.stamp`` (default) or the time
         the recorder received it.
@@ -112,6 +113,9 @@ class TimeOptions:
             raise ValueError(f"--max-gap must be a positive whole number of samples, got {self.max_gap!r}")
         if self.on_gap == "interpolate" and self.max_gap is None:
             raise ValueError("--on-gap interpolate needs --max-gap N (the largest gap to fill, in samples)")
+        if self.on_gap != "interpolate" and self.max_gap is not None:
+            raise ValueError(f"--max-gap {self.max_gap} applies to --on-gap interpolate only (--on-gap {self.on_gap} "
+                             f"would ignore it): add --on-gap interpolate, or drop --max-gap")
         if self.ignore and (self.column is not None or self.unit is not None):
             raise ValueError("--ignore-time contradicts --time-column/--time-unit")
 
