@@ -100,14 +100,17 @@ def test_bag_with_topic(tmp_path, capsys):
 @pytest.mark.parametrize("args, message", [
     (["analyze", "mpu6050-static", "--on-gap", "segments"], "--on-gap apply to files only"),
     (["analyze", "LOG", "--on-gap", "interpolate"], "--on-gap interpolate needs --max-gap N"),
+    (["analyze", "LOG", "--max-gap", "3"], "--max-gap 3 applies to --on-gap interpolate only (--on-gap error would"),
+    (["convert", "LOG", "ZARR", "--max-gap", "3", "--on-gap", "segments"],
+     "--max-gap 3 applies to --on-gap interpolate only (--on-gap segments would"),
     (["analyze", "LOG", "--time-column", "clock"], "column 'clock' not found"),
     (["analyze", "LOG", "--ignore-time"], "sampling frequency unknown"),
     (["analyze", "LOG", "--fs", "1000"], "--fs 1000 Hz contradicts the time stamps"),
 ])
 def test_reader_errors_are_one_line_naming_flags(tmp_path, capsys, args, message):
     log = _log(tmp_path / "log.csv", np.arange(600) / 100.0)
-    args = [str(log) if a == "LOG" else a for a in args]
-    code, _, err = _run(capsys, args + ["--out", str(tmp_path / "o")])
+    args = [str(log) if a == "LOG" else str(tmp_path / "o.zarr") if a == "ZARR" else a for a in args]
+    code, _, err = _run(capsys, args + (["--out", str(tmp_path / "o")] if args[0] == "analyze" else []))
     assert code == 1 and err.startswith("imuavar: error:") and "\n" not in err.strip()
     assert message in err and not KEYWORD.search(err)
 
@@ -119,3 +122,28 @@ def test_topic_on_a_csv_names_the_kalibr_rostopic(tmp_path, capsys):
     import yaml
 
     assert yaml.safe_load((tmp_path / "o" / "imu.yaml").read_text())["rostopic"] == "/my_imu"
+
+
+def test_an_empty_topic_is_refused_listing_the_bags_imu_topics(tmp_path, capsys):
+    """Bad input: --topic "" was accepted silently (a CSV's outputs then had no imu.yaml at all)."""
+    from test_read_bags import write_bag
+
+    log = _log(tmp_path / "log.csv", np.arange(600) / 100.0)
+    code, _, err = _run(capsys, ["analyze", str(log), "--topic", "", "--out", str(tmp_path / "o")])
+    assert code == 1 and "\n" not in err.strip() and not (tmp_path / "o").exists()
+    assert err.strip() == (f"imuavar: error: {log}: --topic '' is empty: give the IMU's ROS topic, written as rostopic "
+                           f"in imu.yaml (e.g. --topic /imu/data), or drop --topic")
+    n = 600
+    rng = np.random.default_rng(2)
+    bag = write_bag(tmp_path / "rec.bag", "ros1", 1_700_000_000_000_000_000 + np.arange(n, dtype=np.int64) * 5_000_000,
+                    rng.normal(size=(n, 3)) * 0.002, rng.normal(size=(n, 3)) * 0.02 + [0, 0, 9.81],
+                    extra=[("/imu/raw", 10)])
+    for command in (["analyze", str(bag), "--out", str(tmp_path / "o")], ["convert", str(bag), str(tmp_path / "b.zarr")]):
+        code, _, err = _run(capsys, command + ["--topic", " "])
+        assert code == 1 and "\n" not in err.strip() and "--topic ' ' is empty; the bag has /imu/data (" in err
+        assert "/imu/raw (sensor_msgs/msg/Imu, 10 messages" in err and err.strip().endswith("pass --topic NAME")
+    code, _, err = _run(capsys, ["convert", str(log), str(tmp_path / "c.zarr"), "--topic", ""])
+    assert code == 1 and "--topic '' is empty" in err
+    code, _, err = _run(capsys, ["convert", str(log), str(tmp_path / "c.zarr"), "--topic", "/imu"])  # was ignored
+    assert code == 1 and "a zarr store keeps no ROS topic: pass --topic to imuavar analyze" in err
+    assert not any(tmp_path.glob("*.zarr"))

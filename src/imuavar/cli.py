@@ -95,6 +95,7 @@ def load_input(source: str, *, fs: float | None, columns, scale, units: dict[str
     from .data import _cli as reader_flags
     from .units import RATE_UNITS, rate_factor, sensor_kind
 
+    reader_flags.check_topic(source, getattr(args, "topic", None))
     if _is_zarr(source):
         if fs is not None or columns or scale or units:
             raise CliError(f"{source} is a zarr store, which carries its rate and units: --fs, --columns, --scale "
@@ -270,14 +271,19 @@ def analyze_fleet(args: argparse.Namespace) -> dict:
 def convert(args: argparse.Namespace) -> dict:
     """A log into a chunked zarr store (`imuavar.data.convert_to_zarr`), for ``imuavar analyze OUT.zarr``."""
     from .data import CHANNELS, UNITS, convert_to_zarr
-    from .data._cli import delimiter_of, time_options
+    from .data._cli import check_topic, delimiter_of, time_options
     from .data._common import scale_factors
+    from .data._read import detect_format
     from .units import rate_factor, sensor_kind
 
     if _is_zarr(args.log):
         raise CliError(f"{args.log} is already a zarr store (analyse it: imuavar analyze {args.log})")
     if not Path(args.log).exists():
         raise CliError(f"{args.log}: no such file (imuavar convert takes a log file, not a registered data set)")
+    check_topic(args.log, args.topic)
+    if args.topic is not None and detect_format(args.log) != "bag":
+        raise CliError(f"{args.log}: --topic chooses a bag's IMU topic; a zarr store keeps no ROS topic: pass --topic "
+                       f"to imuavar analyze {args.out} for imu.yaml's rostopic")
     scale, units = _parse_scale(args.scale), _input_units(args.units)
     if units:  # --units folded into the per-channel factors, so the reader applies them chunk by chunk
         try:

@@ -117,6 +117,8 @@ def _topics(reader) -> list[BagTopic]:
 def _choose_topic(path: Path, topics: list[BagTopic], topic: str | None) -> BagTopic:
     imu = [t for t in topics if t.msgtype in IMU_TYPES]
     listed = "; ".join(f"{t.name} ({t.msgtype}, {t.count:,} messages, {t.rate_hz:.4g} Hz)" for t in imu or topics)
+    if topic is not None and not topic.strip():
+        raise ValueError(f"{path}: --topic {topic!r} is empty; the bag has {listed or 'no topics'}: pass --topic NAME")
     if topic is not None:
         match = [t for t in topics if t.name == topic]
         if not match:

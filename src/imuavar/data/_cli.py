@@ -57,6 +57,27 @@ def delimiter_of(args: argparse.Namespace) -> str | None:
     return None if delimiter is None else _DELIMITER_WORDS.get(delimiter.lower(), delimiter)
 
 
+def check_topic(source: str, topic: str | None) -> None:
+    """Refuse an empty ``--topic``; a bag's reader refuses it itself, listing the bag's IMU topics.
+
+    Raises
+    ------
+    ValueError
+        ``topic`` is empty or blank and `source` is not a bag.
+    """
+    if topic is None or topic.strip():
+        return
+    from ._read import detect_format
+
+    try:
+        if Path(source).exists() and detect_format(source) == "bag":
+            return
+    except OSError:  # a folder that is no bag (a zarr store): not a bag either
+        pass
+    raise ValueError(f"{source}: --topic {topic!r} is empty: give the IMU's ROS topic, written as rostopic in "
+                     f"imu.yaml (e.g. --topic /imu/data), or drop --topic")
+
+
 def read_input(path: Path, args: argparse.Namespace, *, fs, columns, scale, progress: bool) -> pd.DataFrame:
     """`imuavar.data.read` with the flags of `args`."""
     from ._read import detect_format, read
