@@ -147,3 +147,21 @@ def test_an_empty_topic_is_refused_listing_the_bags_imu_topics(tmp_path, capsys)
     code, _, err = _run(capsys, ["convert", str(log), str(tmp_path / "c.zarr"), "--topic", "/imu"])  # was ignored
     assert code == 1 and "a zarr store keeps no ROS topic: pass --topic to imuavar analyze" in err
     assert not any(tmp_path.glob("*.zarr"))
+
+
+def test_a_wrapping_microsecond_counter_is_analysed_and_said_on_the_console_and_in_the_outputs(tmp_path, capsys):
+    """Bad input: a 32-bit micros() counter that wraps was refused as a clock set back (--on-gap segments, the
+    workaround, still works)."""
+    us = (2**32 - 970_000 + np.arange(4000) * 10_000 + np.random.default_rng(3).integers(0, 200, 4000)) % 2**32
+    log = _log(tmp_path / "wrap.csv", us.astype(np.float64))
+    said = "a 32-bit counter that wrapped around 1 time(s), stepping back by 2**32 us (4294.967296 s) less one period, " \
+           "at sample 97, line 99; unwrapped"
+    for extra in ([], ["--on-gap", "segments"]):
+        code, out, err = _run(capsys, ["analyze", str(log), "--out", str(tmp_path / "o"), "--json", *extra])
+        assert code == 0, err
+        summary = json.loads(out)
+        assert summary["n_samples"] == 4000 and summary["fs_hz"] == pytest.approx(100.0, rel=1e-5)
+        assert said in err and any(said in note for note in summary["notes"])
+        assert "going backwards" not in err and "more than the time allows" not in err
+    code, out, _ = _run(capsys, ["convert", str(log), str(tmp_path / "w.zarr")])
+    assert code == 0 and said in out

@@ -740,3 +740,61 @@ def test_epoch_stamps_are_recognised_by_the_first_stamp():
     # the record starts 5 ms before 2100-01-01, the end of the epoch range: the first stamp decides
     tl = analyze(4_102_444_799.995 + np.arange(1000) * 0.01)
     assert (tl.unit, tl.unit_source) == ("s", "inferred: epoch time stamps")
+
+
+# ------------------------------------------------------------------------------------------ counters that wrap
+def _counter_stamps(n, period, modulus, start, jitter, seed=0, dtype=np.float64):
+    """Stamps of a free-running integer counter: whole ticks of period, jittered, modulo the counter's range."""
+    ticks = start + np.arange(n) * period + np.random.default_rng(seed).integers(0, jitter + 1, n)
+    return (ticks % modulus).astype(dtype)
+
+
+@pytest.mark.parametrize("dtype", [np.float64, np.uint32])
+def test_a_32_bit_microsecond_counter_that_wraps_is_unwrapped_and_said(dtype):
+    """Bad input: micros() of a microcontroller restarts every 2**32 us = 4294.967296 s; the step back was reported
+    as 429497 samples "more than the time allows ... (repeated rows or a clock set back)", a gap --on-gap error
+    refused."""
+    us = _counter_stamps(6000, 10_000, 2**32, 2**32 - 970_000, jitter=300, dtype=dtype)  # wraps before sample 97
+    tl = analyze(us, name="time_us", first_line=2)
+    assert tl.wraps == (97,) and tl.wrap_bits == 32 and tl.gaps == () and tl.segments == ((0, 6000),)
+    assert tl.n_backwards == 0 and tl.fs == pytest.approx(100.0, rel=1e-6) and tl.duration_s == pytest.approx(60, 1e-3)
+    assert tl.describe() == ["the time stamps are a 32-bit counter that wrapped around 1 time(s), stepping back by "
+                             "2**32 us (4294.967296 s) less one period, at sample 97, line 99; unwrapped: 2**32 us "
+                             "added to the stamps from each wrap on"]
+    assert tl.to_dict()["wraps"] == [97]
+
+
+def test_a_16_bit_millisecond_counter_wrapping_every_65_s_and_a_real_gap():
+    ms = _counter_stamps(20_000, 10, 2**16, 0, jitter=2)
+    ms = np.delete(ms, range(15_000, 15_004))  # and 4 samples lost after the third wrap
+    tl = analyze(ms, unit="ms")
+    expected = tuple(int(k) for k in np.flatnonzero(np.diff(ms) < 0) + 1)
+    assert len(expected) == 3 and tl.wraps == expected and tl.wrap_bits == 16
+    assert [(g.index, g.missing) for g in tl.gaps] == [(15_000, 4)] and tl.n_backwards == 0
+    assert "a 16-bit counter that wrapped around 3 time(s), stepping back by 2**16 ms (65.536 s)" in tl.describe()[0]
+
+
+@pytest.mark.parametrize("after", [5_000 + 40 * 10_000, 5_000 + 10 * 10_000, 2**31])
+def test_a_step_back_that_is_no_wrap_is_still_reported(after):
+    """A 32-bit us counter near its top stepping back to 40 or 10 periods past where a wrap would take it, or
+    to half its range, is no wrap: reported as before (samples in excess at the step)."""
+    us = np.r_[2**32 - 20_000_000 + 5_000 + np.arange(2000) * 10_000.0, after + np.arange(1000) * 10_000.0]
+    tl = analyze(us, unit="us")
+    assert us.max() < 2**32 and tl.wraps == () and tl.wrap_bits is None and tl.n_backwards == 1
+    back = round((us[1999] + 10_000 - after) / 10_000)
+    assert [(g.index, g.missing) for g in tl.gaps] == [(2000, -back)]
+
+
+def test_a_clock_set_back_by_five_periods_is_no_wrap():
+    us = np.r_[np.arange(2000), np.arange(1995, 2995)] * 10_000.0
+    tl = analyze(us, unit="us")
+    assert tl.wraps == () and [(g.index, g.missing) for g in tl.gaps] == [(2000, -5)]
+
+
+def test_stamps_of_a_counter_that_wrap_need_the_counter_range_and_whole_numbers():
+    t = np.r_[65531.005 + np.arange(500) * 0.01, 0.005 + np.arange(500) * 0.01]  # s, in [0, 2**16) but not whole:
+    assert analyze(t, unit="s").wraps == ()  # a step back by 2**16 less one period is no counter's wrap here
+    us = np.arange(1000) * 10_000 + 2**32 - 5_000_000  # past 2**32: no 32-bit counter
+    us[500:] -= 2**32 - 10_000
+    us += 2**33
+    assert analyze(us, unit="us").wraps == ()

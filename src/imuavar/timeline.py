@@ -33,7 +33,7 @@ from typing import Literal
 
 import numpy as np
 
-from . import _envelope
+from . import _counter, _envelope
 
 __all__ = ["ON_GAP", "TIME_UNITS", "Gap", "GapError", "TimeOptions", "Timeline", "analyze",
            "given_rate", "infer_unit", "regularize"]
@@ -191,6 +191,11 @@ class Timeline:
         Whether sample indices map to file lines (then ``first_line`` is the line of sample 0).
     first_line : int or None
         1-based file line of sample 0.
+    wraps : tuple of int
+        Samples after which an integer counter wrapped around (`imuavar._counter`): its modulus,
+        ``2**wrap_bits`` in `unit`, was added to them and every later stamp.
+    wrap_bits : int or None
+        The width of that counter.
     """
 
     fs: float
@@ -215,6 +220,8 @@ class Timeline:
     window: int = 0
     first_line: int | None = None
     notes: tuple[str, ...] = field(default_factory=tuple)
+    wraps: tuple[int, ...] = ()
+    wrap_bits: int | None = None
 
     @property
     def has_stamps(self) -> bool:
@@ -251,6 +258,13 @@ class Timeline:
         out = list(self.notes)
         if not self.has_stamps:
             return out
+        if self.wraps:
+            listed = ", ".join(self._place(k) for k in self.wraps[:_MAX_LISTED])
+            more = f" (and {len(self.wraps) - _MAX_LISTED} more)" if len(self.wraps) > _MAX_LISTED else ""
+            out.append(f"the time stamps are a {self.wrap_bits}-bit counter that wrapped around {len(self.wraps)} "
+                       f"time(s), stepping back by 2**{self.wrap_bits} {self.unit} "
+                       f"({(1 << self.wrap_bits) * TIME_UNITS[self.unit]:.10g} s) less one period, at {listed}{more}; "
+                       f"unwrapped: 2**{self.wrap_bits} {self.unit} added to the stamps from each wrap on")
         if not self.evenly_spaced:
             out.append(self.jitter_statement())
         if self.n_duplicates:
@@ -275,6 +289,7 @@ class Timeline:
         d["gaps"] = [asdict(g) for g in self.gaps]
         d["segments"] = [list(s) for s in self.segments]
         d["notes"] = list(self.notes)
+        d["wraps"] = list(self.wraps)
         return d
 
 
@@ -381,6 +396,9 @@ def analyze(stamps: np.ndarray, *, unit: str | None = None, name: str | None = N
         bad = np.flatnonzero(~np.isfinite(raw))
         if bad.size:
             raise ValueError(f"time stamp {raw[bad[0]]} at sample {bad[0]} is not a finite number")
+    wraps = _counter.find_wraps(raw)
+    if wraps is not None:  # a 32-bit us counter restarting every 4294.967296 s: not a clock set back
+        raw = _counter.unwrap(raw, wraps, in_place=overwrite)
     first_stamp = raw[0]
     # Relative to the first stamp before any float conversion: int64 ns epoch stamps stay exact.
     if overwrite and raw.dtype == np.float64 and raw.flags.writeable:
@@ -443,7 +461,8 @@ def analyze(stamps: np.ndarray, *, unit: str | None = None, name: str | None = N
         interval_mean_s=interval_stats[1], interval_max_s=interval_stats[2], jitter_median_s=jitter[0],
         jitter_p99_s=jitter[1], jitter_max_s=jitter[2], gaps=gaps, segments=tuple(segments), n_duplicates=n_dup,
         n_backwards=n_back, first_duplicate=first_dup, first_backward=first_back, window=width,
-        first_line=first_line, notes=tuple(notes))
+        first_line=first_line, notes=tuple(notes), wraps=() if wraps is None else wraps.indices,
+        wrap_bits=None if wraps is None else wraps.bits)
 
 
 def _order_stats(x: np.ndarray, quantiles: tuple[float, ...], in_place: bool = False) -> tuple[float, ...]:
