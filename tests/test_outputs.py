@@ -250,3 +250,34 @@ def test_the_lock_files_of_folders_written_inside_are_not_foreign(tmp_path):
         _outdir.write_folder(out / unit, write)
     assert sorted(p.name for p in out.iterdir()) == [".unit1.imuavar-lock", ".unit2.imuavar-lock", "unit1", "unit2"]
     assert _outdir.foreign_files(out) == ["unit1", "unit2"]
+
+
+@pytest.mark.parametrize("command", ["analyze", "convert"])
+def test_an_unwritable_out_is_one_line_naming_it_before_the_input_is_read(tmp_path, capsys, command):
+    """Bad input: --out /proc/x showed "[Errno 2] No such file or directory: '/proc/.x.imuavar-lock'" after the
+    whole analysis (convert: its '.x.zarr.partial-PID' after the first pass)."""
+    log = tmp_path / "bad.csv"
+    log.write_text("time,gx\n0,1\n0.01,oops\n")  # read first, this would be the error
+    (tmp_path / "file").write_text("x")
+    before = sorted(p.name for p in tmp_path.iterdir())
+    what = "--out" if command == "analyze" else "output store"
+    targets = [tmp_path / "file" / "sub" / "out"] + [Path("/proc/imuavar-test")] * Path("/proc/self").exists()
+    for out in targets:
+        args = ["analyze", str(log), "--out", str(out)] if command == "analyze" else ["convert", str(log), str(out)]
+        assert main(args) == 1
+        err = capsys.readouterr().err.strip()
+        where = tmp_path / "file" if out.parent.parent == tmp_path / "file" else Path("/proc")
+        assert err.startswith(f"imuavar: error: {what} {out}: cannot create files in {where} (") and "\n" not in err
+        assert err.endswith(f"); choose another {what}")
+    assert sorted(p.name for p in tmp_path.iterdir()) == before
+
+
+def test_a_lock_or_staging_folder_that_cannot_be_made_names_out(tmp_path):
+    (tmp_path / "file").write_text("x")
+    with pytest.raises(_outdir.OutputNotWritableError) as err:
+        with _outdir.locked(tmp_path / "file" / "out"):
+            pass
+    assert str(err.value).startswith(f"--out {tmp_path / 'file' / 'out'}: cannot create files in {tmp_path / 'file'}")
+    with pytest.raises(_outdir.OutputNotWritableError, match=r"^--out .*: cannot create files in .*; choose another "
+                                                             r"--out$"):
+        _outdir.write_folder(tmp_path / "file" / "out", lambda stage: None)

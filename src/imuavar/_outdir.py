@@ -47,6 +47,10 @@ class OutputBusyError(RuntimeError):
     """Another process is writing into the same output folder (it holds the folder's lock file)."""
 
 
+class OutputNotWritableError(OSError):
+    """Files cannot be created where an output is to go (a read-only or virtual file system, a file in the path)."""
+
+
 class ForeignFilesError(FileExistsError):
     """The output folder holds files imuavar did not write."""
 
@@ -58,6 +62,28 @@ class OtherInputError(ForeignFilesError):
 def input_id(source: str | os.PathLike[str]) -> str:
     """What a manifest records of the input: a file's or folder's real path, else the name (a data set's)."""
     return os.path.realpath(source) if os.path.exists(source) else str(source)
+
+
+def not_writable(target: Path, where: Path, exc: OSError, what: str = "--out") -> OutputNotWritableError:
+    """The one-line error for an output `target` (``--out``, or `what` names it) that cannot be created in `where`."""
+    reason = exc.strerror or str(exc)
+    return OutputNotWritableError(f"{what} {target}: cannot create files in {where} ({reason}); choose another {what}")
+
+
+def check_creatable(target: str | os.PathLike[str], what: str = "--out") -> None:
+    """Raise `OutputNotWritableError` unless files can be created where `target` is staged: beside it, in its
+    nearest existing folder (a file is made and removed there; nothing is left). Run before the input is read."""
+    where = Path(os.path.abspath(target)).parent
+    while not where.exists():
+        where = where.parent
+    try:
+        if not where.is_dir():
+            raise NotADirectoryError(errno.ENOTDIR, "a file, not a folder")
+        fd, probe = tempfile.mkstemp(prefix=".imuavar-probe-", dir=where)
+    except OSError as exc:
+        raise not_writable(target, where, exc, what) from None
+    os.close(fd)
+    os.unlink(probe)
 
 
 def _lock_path(out_dir: Path) -> Path:
@@ -74,7 +100,6 @@ def locked(out_dir: str | os.PathLike[str]) -> Iterator[Path]:
         At once, if another process holds it.
     """
     out_dir = Path(os.path.abspath(out_dir))
-    out_dir.parent.mkdir(parents=True, exist_ok=True)
     path = _lock_path(out_dir)
     if path in _held:
         fd, depth = _held[path]
@@ -85,7 +110,11 @@ def locked(out_dir: str | os.PathLike[str]) -> Iterator[Path]:
             fd, depth = _held[path]
             _held[path] = (fd, depth - 1)
         return
-    fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        out_dir.parent.mkdir(parents=True, exist_ok=True)
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+    except OSError as exc:
+        raise not_writable(out_dir, out_dir.parent, exc) from None
     try:
         if fcntl is not None:
             try:
@@ -195,7 +224,10 @@ def write_folder(out_dir: str | os.PathLike[str], write: Callable[[Staging], Non
         _remove_leftovers(out_dir)
         foreign = check_writable(out_dir, force)
         previous = our_files(out_dir) if out_dir.exists() else set()
-        root = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.imuavar-tmp-", dir=out_dir.parent))
+        try:
+            root = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.imuavar-tmp-", dir=out_dir.parent))
+        except OSError as exc:
+            raise not_writable(out_dir, out_dir.parent, exc) from None
         try:
             stage = Staging(root, out_dir)
             write(stage)

@@ -183,6 +183,7 @@ def analyze_to(source: str, out: Path, options: dict, progress: bool = False, ou
 
     mine = source if out_is_default else None
     _outdir.check_writable(out, options["force"], mine)
+    _outdir.check_creatable(out)  # before the input is read: an unwritable --out fails at once
     import_in_background("imuavar.plotting", after_fork=True)  # matplotlib, for the plots at the end
     frame = load_input(source, fs=options["fs"], columns=options["columns"], scale=options["scale"],
                        units=options["units"], args=options["reader"], progress=progress)
@@ -270,6 +271,7 @@ def analyze_fleet(args: argparse.Namespace) -> dict:
 
 def convert(args: argparse.Namespace) -> dict:
     """A log into a chunked zarr store (`imuavar.data.convert_to_zarr`), for ``imuavar analyze OUT.zarr``."""
+    from ._outdir import check_creatable
     from .data import CHANNELS, UNITS, convert_to_zarr
     from .data._cli import check_topic, delimiter_of, time_options
     from .data._common import scale_factors
@@ -281,6 +283,7 @@ def convert(args: argparse.Namespace) -> dict:
     if not Path(args.log).exists():
         raise CliError(f"{args.log}: no such file (imuavar convert takes a log file, not a registered data set)")
     check_topic(args.log, args.topic)
+    check_creatable(args.out, "output store")
     if args.topic is not None and detect_format(args.log) != "bag":
         raise CliError(f"{args.log}: --topic chooses a bag's IMU topic; a zarr store keeps no ROS topic: pass --topic "
                        f"to imuavar analyze {args.out} for imu.yaml's rostopic")
