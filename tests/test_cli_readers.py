@@ -165,3 +165,18 @@ def test_a_wrapping_microsecond_counter_is_analysed_and_said_on_the_console_and_
         assert "going backwards" not in err and "more than the time allows" not in err
     code, out, _ = _run(capsys, ["convert", str(log), str(tmp_path / "w.zarr")])
     assert code == 0 and said in out
+
+
+def test_the_jitter_statement_of_date_time_stamps_says_where_their_unit_comes_from(tmp_path, capsys):
+    """Bad input: ISO 8601 date-time stamps were said to be in s "given (--time-unit)", a flag never given."""
+    late = usb_packets(sample_times(3000, 100.0), np.random.default_rng(1))  # bursty: a jitter statement
+    stamps = np.datetime64("2026-01-01T12:00:00", "us") + np.round(late * 1e6).astype("timedelta64[us]")
+    log = _log(tmp_path / "dated.csv", np.zeros(3000))
+    lines = log.read_text().splitlines()
+    log.write_text("\n".join([lines[0]] + [f"{s}{row[row.index(','):]}" for s, row in zip(stamps, lines[1:])]) + "\n")
+    said = "time stamps (s, ISO 8601 date-times, read as s from the first stamp): a line at 100"
+    code, out, err = _run(capsys, ["analyze", str(log), "--out", str(tmp_path / "o"), "--json"])
+    assert code == 0 and said in err and any(said in note for note in json.loads(out)["notes"])
+    assert "--time-unit" not in err
+    code, out, _ = _run(capsys, ["convert", str(log), str(tmp_path / "d.zarr")])
+    assert code == 0 and said in out and "--time-unit" not in out

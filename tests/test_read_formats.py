@@ -46,6 +46,25 @@ def test_parquet(samples, tmp_path):
     assert read(tmp_path / "rate.parquet").attrs["fs_source"] == "Parquet metadata 'fs'"
 
 
+@pytest.mark.parametrize("start, fs, unit, tz", [("1995-01-01", 10_000.0, "us", "Europe/Berlin"),
+                                                 ("2026-01-01", 100.0, "ms", "UTC")])
+def test_parquet_date_times_are_read_in_ns_whatever_their_type_says(tmp_path, start, fs, unit, tz):
+    """Bad input: a timestamp[us] column of 1995 at 10 kHz was read as 10 Hz (its microseconds taken for ns,
+    then the unit inferred from the spacing, '--time-unit sets it')."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    t = np.datetime64(start, "ns") + (np.arange(N) * 1e9 / fs).astype("timedelta64[ns]")
+    table = pa.table({"time": pa.array(t.astype(f"datetime64[{unit}]"), pa.timestamp(unit, tz)), "gz": np.zeros(N)})
+    pq.write_table(table, tmp_path / "dated.parquet")
+    df = read(tmp_path / "dated.parquet", fs=None)
+    tl = df.attrs["timeline"]
+    assert df.attrs["fs"] == pytest.approx(fs, rel=1e-9) and (tl.unit, tl.unit_source) == (
+        "ns", "a date-time column, read in ns")
+    with pytest.raises(ValueError, match=r"--time-unit does not apply: the time column 'time' holds date-times"):
+        read(tmp_path / "dated.parquet", time=TimeOptions(unit="ms"))
+
+
 def test_parquet_nulls_are_an_error(tmp_path):
     import pyarrow as pa
     import pyarrow.parquet as pq

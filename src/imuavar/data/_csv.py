@@ -12,7 +12,6 @@ giving the file's line numbers; nothing is dropped or filled silently. A time co
 from __future__ import annotations
 
 import csv
-import dataclasses
 import math
 import os
 import re
@@ -37,6 +36,8 @@ _DELIMITER_NAMES = {",": "comma", ";": "semicolon", "\t": "tab", "|": "pipe", " 
 _HEADER_SCAN_LINES = 10_000
 _CHUNK_ROWS = 1 << 18
 _MAX_LISTED = 10
+#: The unit of a date-time (ISO 8601) time column, and where it comes from, for the jitter statement.
+DATED_UNIT = ("s", "ISO 8601 date-times, read as s from the first stamp")
 #: A cell of `check_problems`' list (``ax='-0,0123'``) that is a number with a decimal comma.
 _DECIMAL_COMMA_CELL = re.compile(r"='[-+]?\d*,\d+([eE][-+]?\d+)?'$")
 
@@ -100,7 +101,7 @@ def read_csv(path: str | os.PathLike[str], *, fs: float | None = None,
     (100.0, 'ms', ['az', 'gx'])
     """
     time = time if time is not None else TimeOptions()
-    src, layout, names, sel, dated, time = prepare(path, columns, time, delimiter, decimal)
+    src, layout, names, sel, dated = prepare(path, columns, time, delimiter, decimal)
     origin: list[pd.Timestamp] = []
     raw = _read_columns(src, layout, names, sel.used, decimal, dated=dated, origin=origin)
     factors = scale_factors(scale, tuple(out for _, out, _ in sel.channels))
@@ -116,15 +117,15 @@ def read_csv(path: str | os.PathLike[str], *, fs: float | None = None,
         attrs["time_origin"] = origin[0].isoformat()  # the first stamp; the time axis counts seconds from it
     return assemble(str(src.path), values, stamps, time_name=sel.time_name, time=time, fs=fs,
                     stated_fs=header_fs, first_line=layout.first_data_line, scaled=scale is not None,
-                    attrs=attrs, warnings=warnings, own_stamps=True)
+                    attrs=attrs, warnings=warnings, own_stamps=True, known_unit=DATED_UNIT if dated else None)
 
 
 def prepare(path: str | os.PathLike[str], columns, time: TimeOptions, delimiter: str | None, decimal: str
-            ) -> tuple[TextSource, CsvLayout, list[str], _columns.Selection, set[int], TimeOptions]:
+            ) -> tuple[TextSource, CsvLayout, list[str], _columns.Selection, set[int]]:
     """Check the flags, scan the file's layout and choose its columns: the first step of every CSV read.
 
-    Returns the source, layout, field names, selection, the indices of a date-time (ISO 8601) time column
-    and the time options (``unit="s"`` for date-times, read as seconds from the first stamp).
+    Returns the source, layout, field names, selection and the indices of a date-time (ISO 8601) time column
+    (read as seconds from the first stamp: its unit is `DATED_UNIT`, for `imuavar.data._common.timing`).
     """
     if decimal not in (".", ","):
         raise ValueError(f"decimal must be '.' or ',' (--decimal-comma), got {decimal!r}")
@@ -142,9 +143,7 @@ def prepare(path: str | os.PathLike[str], columns, time: TimeOptions, delimiter:
     if dated and time.unit is not None:
         raise ValueError(f"{src.path}: --time-unit does not apply: the time column {sel.time[0]!r} holds "
                          f"date-times (ISO 8601), read as seconds from the first stamp")
-    if dated:
-        time = dataclasses.replace(time, unit="s")
-    return src, layout, names, sel, {names.index(c) for c in dated}, time
+    return src, layout, names, sel, {names.index(c) for c in dated}
 
 
 def channel_factors(sel: _columns.Selection, factors: Mapping[str, float]) -> list[tuple[str, str, float]]:

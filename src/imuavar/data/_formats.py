@@ -23,6 +23,8 @@ from ..timeline import TimeOptions
 from . import _columns
 from ._common import CHANNELS, assemble, scale_factors
 
+#: The unit of a date-time (datetime64) time column, and where it comes from, for the jitter statement.
+DATED_UNIT = ("ns", "a date-time column, read in ns")
 _FS_NAMES = ("fs", "sample_rate", "sampling_rate", "rate", "frequency", "sampling_frequency", "samplerate")
 _GROUPS = {"a": ("acc", "accel", "accelerometer", "acceleration", "a", "linear_acceleration", "imu_acc"),
            "g": ("gyr", "gyro", "gyroscope", "omega", "w", "angular_velocity", "imu_gyro", "rate_gyro")}
@@ -49,15 +51,21 @@ def _table(source: str, names: list[str], column: Callable[[str], np.ndarray], *
     lengths = {len(v) for v in values.values()}
     if len(lengths) > 1:
         raise ValueError(f"{source}: the columns have different lengths {sorted(lengths)}")
-    stamps = None
+    stamps, known_unit = None, None
     if sel.time:
-        parts = [_time_values(column(c)) for c in sel.time]
+        raw_parts = [column(c) for c in sel.time]
+        if len(raw_parts) == 1 and np.issubdtype(np.asarray(raw_parts[0]).dtype, np.datetime64):
+            if time.unit is not None:
+                raise ValueError(f"{source}: --time-unit does not apply: the time column {sel.time[0]!r} holds "
+                                 f"date-times, read in ns")
+            known_unit = DATED_UNIT
+        parts = [_time_values(c) for c in raw_parts]
         stamps = parts[0] if len(parts) == 1 else parts[0].astype(np.int64) * 1_000_000_000 + parts[1].astype(
             np.int64)
     attrs = {"name": Path(source).stem, "sensor": "unknown", "licence": "not stated (user data)", "scale": factors,
              "stated_units": sel.stated_attrs(), **attrs}
     return assemble(source, values, stamps, time_name=sel.time_name, time=time, fs=fs, stated_fs=stated_fs,
-                    scaled=scale is not None, attrs=attrs, warnings=list(sel.notes))
+                    scaled=scale is not None, attrs=attrs, warnings=list(sel.notes), known_unit=known_unit)
 
 
 def _time_values(values: Any) -> np.ndarray:
@@ -98,8 +106,11 @@ def read_parquet(path: str | os.PathLike[str], *, fs=None, columns=None, scale=N
     meta = {k.decode(): v.decode() for k, v in (schema.metadata or {}).items() if k != b"pandas"}
 
     def column(name: str) -> np.ndarray:
-        if pa.types.is_timestamp(schema.field(name).type):
-            return file.read(columns=[name]).column(0).cast(pa.int64()).to_numpy()
+        if pa.types.is_timestamp(schema.field(name).type):  # datetime64 in the type's own unit (s to ns), UTC
+            stamps = file.read(columns=[name]).column(0)
+            if stamps.null_count:
+                raise ValueError(f"{source}: column {name!r} has {stamps.null_count} null time stamp(s)")
+            return stamps.to_numpy()
         out = np.empty(file.metadata.num_rows)
         pos = 0
         for batch in file.iter_batches(columns=[name]):

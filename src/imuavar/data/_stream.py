@@ -120,7 +120,7 @@ def _csv_pieces(path, *, fs, columns, scale, time: TimeOptions, delimiter, decim
     """The channels of a CSV log in (k, n_channels) float64 pieces, and the store's metadata (known up front)."""
     from . import UNITS
 
-    src, layout, names, sel, dated, time = _csv.prepare(path, columns, time, delimiter, decimal)
+    src, layout, names, sel, dated = _csv.prepare(path, columns, time, delimiter, decimal)
     factors = scale_factors(scale, tuple(out for _, out, _ in sel.channels))
     channels = _csv.channel_factors(sel, factors)
     warnings, header_fs, _ = _csv.file_attrs(src, layout, sel, factors)
@@ -133,7 +133,8 @@ def _csv_pieces(path, *, fs, columns, scale, time: TimeOptions, delimiter, decim
         n = int(stamps.size)
     rows = n if n is not None else _csv._row_bound(src, layout)
     tl, found = timing(str(src.path), stamps, rows, time_name=sel.time_name, time=time, fs=fs, stated_fs=header_fs,
-                       first_line=layout.first_data_line, warnings=warnings, own_stamps=True)
+                       first_line=layout.first_data_line, warnings=warnings, own_stamps=True,
+                       known_unit=_csv.DATED_UNIT if dated else None)
     del stamps
     if tl.gaps:
         if time.on_gap == "error":
