@@ -18,7 +18,8 @@ a real gap is the same step at every window). The rate is the slope of the line:
 refined on the envelope, then by least squares within the gap-free stretches. Gaps closer than ``W``
 samples are reported as one, with their counts added. Duplicate stamps and stamps going backwards are
 counted; they are harmless while the stamps stay in the band around the line (a coarse clock, samples
-read in one packet).
+read in one packet). The stamps of an integer counter that wraps around (a 32-bit microsecond counter every
+4294.967296 s) are unwrapped first (`imuavar._counter`), and each wrap is reported.
 
 Messages name the command-line flags that change the outcome (``--on-gap``, ``--max-gap``,
 ``--ignore-time``, ``--time-unit``, ``--time-column``, ``--fs``).
