@@ -138,7 +138,8 @@ def test_an_empty_topic_is_refused_listing_the_bags_imu_topics(tmp_path, capsys)
     bag = write_bag(tmp_path / "rec.bag", "ros1", 1_700_000_000_000_000_000 + np.arange(n, dtype=np.int64) * 5_000_000,
                     rng.normal(size=(n, 3)) * 0.002, rng.normal(size=(n, 3)) * 0.02 + [0, 0, 9.81],
                     extra=[("/imu/raw", 10)])
-    for command in (["analyze", str(bag), "--out", str(tmp_path / "o")], ["convert", str(bag), str(tmp_path / "b.zarr")]):
+    for command in (["analyze", str(bag), "--out", str(tmp_path / "o")],
+                    ["convert", str(bag), str(tmp_path / "b.zarr")]):
         code, _, err = _run(capsys, command + ["--topic", " "])
         assert code == 1 and "\n" not in err.strip() and "--topic ' ' is empty; the bag has /imu/data (" in err
         assert "/imu/raw (sensor_msgs/msg/Imu, 10 messages" in err and err.strip().endswith("pass --topic NAME")
@@ -154,8 +155,8 @@ def test_a_wrapping_microsecond_counter_is_analysed_and_said_on_the_console_and_
     workaround, still works)."""
     us = (2**32 - 970_000 + np.arange(4000) * 10_000 + np.random.default_rng(3).integers(0, 200, 4000)) % 2**32
     log = _log(tmp_path / "wrap.csv", us.astype(np.float64))
-    said = "a 32-bit counter that wrapped around 1 time(s), stepping back by 2**32 us (4294.967296 s) less one period, " \
-           "at sample 97, line 99; unwrapped"
+    said = ("a 32-bit counter that wrapped around 1 time(s), stepping back by 2**32 us (4294.967296 s) less one "
+            "period, at sample 97, line 99; unwrapped")
     for extra in ([], ["--on-gap", "segments"]):
         code, out, err = _run(capsys, ["analyze", str(log), "--out", str(tmp_path / "o"), "--json", *extra])
         assert code == 0, err

@@ -65,7 +65,8 @@ def test_rows_of_text_at_the_end_are_refused_naming_the_flag(tmp_path, capsys):
     log.write_text("time;gx\n0;0\n" + "".join(f"{10 * i};{(-1) ** i * 0.5}\n".replace(".", ",") for i in range(1, 600)))
     assert main(["convert", str(log), str(tmp_path / "dc.zarr")]) == 1
     err = capsys.readouterr().err
-    assert "599 row(s)" in err and "Line 3's gx='-0,5' is a number written with a decimal comma: pass --decimal-comma" in err
+    assert "599 row(s)" in err
+    assert "Line 3's gx='-0,5' is a number written with a decimal comma: pass --decimal-comma" in err
     assert main(["convert", str(log), str(tmp_path / "dc.zarr"), "--decimal-comma"]) == 0
     log = _csv(tmp_path / "log.csv", n=1000, extra="9.9,end,log\n\n")
     assert main(["convert", str(log), str(tmp_path / "t.zarr")]) == 1

@@ -91,7 +91,8 @@ def find_wraps(raw: np.ndarray) -> Wraps | None:
 
 
 def unwrap(raw: np.ndarray, wraps: Wraps, in_place: bool = False) -> np.ndarray:
-    """The stamps with ``2**bits`` added after each wrap: float64 in place if allowed, else a new int64/float64 array."""
+    """The stamps with ``2**bits`` added after each wrap: float64 in place if allowed, else a new array (int64 for
+    integer stamps, float64 otherwise)."""
     if np.issubdtype(raw.dtype, np.integer):
         out = raw.astype(np.int64)  # a uint32 column would overflow
     else:
