@@ -18,7 +18,8 @@ a real gap is the same step at every window). The rate is the slope of the line:
 refined on the envelope, then by least squares within the gap-free stretches. Gaps closer than ``W``
 samples are reported as one, with their counts added. Duplicate stamps and stamps going backwards are
 counted; they are harmless while the stamps stay in the band around the line (a coarse clock, samples
-read in one packet).
+read in one packet). The stamps of an integer counter that wraps around (a 32-bit microsecond counter every
+4294.967296 s) are unwrapped first (`imuavar._counter`), and each wrap is reported.
 
 Messages name the command-line flags that change the outcome (``--on-gap``, ``--max-gap``,
 ``--ignore-time``, ``--time-unit``, ``--time-column``, ``--fs``).
@@ -33,7 +34,7 @@ from typing import Literal
 
 import numpy as np
 
-from . import _envelope
+from . import _counter, _envelope
 
 __all__ = ["ON_GAP", "TIME_UNITS", "Gap", "GapError", "TimeOptions", "Timeline", "analyze",
            "given_rate", "infer_unit", "regularize"]
@@ -87,7 +88,8 @@ class TimeOptions:
         ``--on-gap``: a gap is an error (default); or the gap-free stretches are analysed as segments; or
         gaps of up to `max_gap` samples are filled by linear interpolation.
     max_gap : int, optional
-        ``--max-gap``: the largest gap, in samples, that ``interpolate`` fills.
+        ``--max-gap``: the largest gap, in samples, that ``interpolate`` fills (refused with another
+        ``on_gap``, which would ignore it).
     base : {"header", "record"}
         ``--time-base`` for bags and rostopic exports: the message's ``header.stamp`` (default) or the time
         the recorder received it.
@@ -112,6 +114,9 @@ class TimeOptions:
             raise ValueError(f"--max-gap must be a positive whole number of samples, got {self.max_gap!r}")
         if self.on_gap == "interpolate" and self.max_gap is None:
             raise ValueError("--on-gap interpolate needs --max-gap N (the largest gap to fill, in samples)")
+        if self.on_gap != "interpolate" and self.max_gap is not None:
+            raise ValueError(f"--max-gap {self.max_gap} applies to --on-gap interpolate only (--on-gap {self.on_gap} "
+                             f"would ignore it): add --on-gap interpolate, or drop --max-gap")
         if self.ignore and (self.column is not None or self.unit is not None):
             raise ValueError("--ignore-time contradicts --time-column/--time-unit")
 
@@ -187,6 +192,11 @@ class Timeline:
         Whether sample indices map to file lines (then ``first_line`` is the line of sample 0).
     first_line : int or None
         1-based file line of sample 0.
+    wraps : tuple of int
+        Samples after which an integer counter wrapped around (`imuavar._counter`): its modulus,
+        ``2**wrap_bits`` in `unit`, was added to them and every later stamp.
+    wrap_bits : int or None
+        The width of that counter.
     """
 
     fs: float
@@ -211,6 +221,8 @@ class Timeline:
     window: int = 0
     first_line: int | None = None
     notes: tuple[str, ...] = field(default_factory=tuple)
+    wraps: tuple[int, ...] = ()
+    wrap_bits: int | None = None
 
     @property
     def has_stamps(self) -> bool:
@@ -247,6 +259,13 @@ class Timeline:
         out = list(self.notes)
         if not self.has_stamps:
             return out
+        if self.wraps:
+            listed = ", ".join(self._place(k) for k in self.wraps[:_MAX_LISTED])
+            more = f" (and {len(self.wraps) - _MAX_LISTED} more)" if len(self.wraps) > _MAX_LISTED else ""
+            out.append(f"the time stamps are a {self.wrap_bits}-bit counter that wrapped around {len(self.wraps)} "
+                       f"time(s), stepping back by 2**{self.wrap_bits} {self.unit} "
+                       f"({(1 << self.wrap_bits) * TIME_UNITS[self.unit]:.10g} s) less one period, at {listed}{more}; "
+                       f"unwrapped: 2**{self.wrap_bits} {self.unit} added to the stamps from each wrap on")
         if not self.evenly_spaced:
             out.append(self.jitter_statement())
         if self.n_duplicates:
@@ -271,6 +290,7 @@ class Timeline:
         d["gaps"] = [asdict(g) for g in self.gaps]
         d["segments"] = [list(s) for s in self.segments]
         d["notes"] = list(self.notes)
+        d["wraps"] = list(self.wraps)
         return d
 
 
@@ -377,6 +397,9 @@ def analyze(stamps: np.ndarray, *, unit: str | None = None, name: str | None = N
         bad = np.flatnonzero(~np.isfinite(raw))
         if bad.size:
             raise ValueError(f"time stamp {raw[bad[0]]} at sample {bad[0]} is not a finite number")
+    wraps = _counter.find_wraps(raw)
+    if wraps is not None:  # a 32-bit us counter restarting every 4294.967296 s: not a clock set back
+        raw = _counter.unwrap(raw, wraps, in_place=overwrite)
     first_stamp = raw[0]
     # Relative to the first stamp before any float conversion: int64 ns epoch stamps stay exact.
     if overwrite and raw.dtype == np.float64 and raw.flags.writeable:
@@ -439,7 +462,8 @@ def analyze(stamps: np.ndarray, *, unit: str | None = None, name: str | None = N
         interval_mean_s=interval_stats[1], interval_max_s=interval_stats[2], jitter_median_s=jitter[0],
         jitter_p99_s=jitter[1], jitter_max_s=jitter[2], gaps=gaps, segments=tuple(segments), n_duplicates=n_dup,
         n_backwards=n_back, first_duplicate=first_dup, first_backward=first_back, window=width,
-        first_line=first_line, notes=tuple(notes))
+        first_line=first_line, notes=tuple(notes), wraps=() if wraps is None else wraps.indices,
+        wrap_bits=None if wraps is None else wraps.bits)
 
 
 def _order_stats(x: np.ndarray, quantiles: tuple[float, ...], in_place: bool = False) -> tuple[float, ...]:

@@ -120,7 +120,7 @@ def _csv_pieces(path, *, fs, columns, scale, time: TimeOptions, delimiter, decim
     """The channels of a CSV log in (k, n_channels) float64 pieces, and the store's metadata (known up front)."""
     from . import UNITS
 
-    src, layout, names, sel, dated, time = _csv.prepare(path, columns, time, delimiter, decimal)
+    src, layout, names, sel, dated = _csv.prepare(path, columns, time, delimiter, decimal)
     factors = scale_factors(scale, tuple(out for _, out, _ in sel.channels))
     channels = _csv.channel_factors(sel, factors)
     warnings, header_fs, _ = _csv.file_attrs(src, layout, sel, factors)
@@ -133,7 +133,8 @@ def _csv_pieces(path, *, fs, columns, scale, time: TimeOptions, delimiter, decim
         n = int(stamps.size)
     rows = n if n is not None else _csv._row_bound(src, layout)
     tl, found = timing(str(src.path), stamps, rows, time_name=sel.time_name, time=time, fs=fs, stated_fs=header_fs,
-                       first_line=layout.first_data_line, warnings=warnings, own_stamps=True)
+                       first_line=layout.first_data_line, warnings=warnings, own_stamps=True,
+                       known_unit=_csv.DATED_UNIT if dated else None)
     del stamps
     if tl.gaps:
         if time.on_gap == "error":
@@ -159,7 +160,7 @@ def _channel_pieces(src, layout, names: list[str], order, decimal: str, scaled: 
     use = sorted({names.index(file_name) for file_name, _, _ in order})
     take = [names.index(file_name) for file_name, _, _ in order]
     factors = np.array([factor for _, _, factor in order])
-    problems: list[tuple[int, str]] = []
+    problems = _csv.Problems()
     rows = held = 0  # data rows so far (up to the last non-blank one); all-NaN rows after it (blank lines?)
     for chunk in _csv.iter_chunks(src, layout, names, use, decimal, src.encoding, problems):
         block = np.column_stack([chunk[i].to_numpy(dtype=np.float64) for i in take])
@@ -168,8 +169,9 @@ def _channel_pieces(src, layout, names: list[str], order, decimal: str, scaled: 
             warning = raw_count_warning({o: block[:, j] for j, (_, o, _) in enumerate(order)})
             if warning:
                 meta["warnings"].append(f"{src.path}: {warning} (judged on its first {len(block):,} rows)")
-        bad = np.isnan(block)
-        blank = bad.all(axis=1)
+        blank = np.isnan(block).all(axis=1)
+        first = layout.first_data_line + rows + held  # the file line of the chunk's first row
+        blank[: max(0, problems.last_text - first + 1)] = False  # rows up to a line of text are no blank lines
         keep = len(block) - (len(block) if blank.all() else int(np.argmin(blank[::-1])))
         if keep:
             rows += held + keep
