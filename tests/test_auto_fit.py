@@ -468,7 +468,8 @@ def test_a_misfit_a_gauss_markov_term_would_fix_says_so_and_the_flag_fits_it():
     misfit = [m for level, m in auto.findings if level == "warning"]
     assert len(misfit) == 1 and misfit[0].endswith(
         f"withheld; with a first-order Gauss-Markov term (correlation time {t_c.value:.3g} s) the model holds: "
-        "--gauss-markov on fits it")
+        "if the sensor has such a hump, --gauss-markov on fits it (the term moves the other values; about 1 record "
+        "in 100 without a hump leaves the band too)")
     assert not forced.misfit.misfit and forced.window.gauss_markov
     sigma = forced.fit.terms["GM_sigma"]
     # the truth within 3 of the intervals' half-widths (68 % intervals, one realisation)

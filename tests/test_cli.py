@@ -306,7 +306,7 @@ def test_gauss_markov_flag_forces_the_term_in_or_out(tmp_path, capsys):
                          for axis in ("gx", "gy")}
 
     printed, fitted = run()
-    assert fitted == {"gx": False, "gy": False} and "the model holds: --gauss-markov on fits it" in printed
+    assert fitted == {"gx": False, "gy": False} and "the model holds: if the sensor has such a hump, --gauss-markov on fits it" in printed
     printed, fitted = run("--gauss-markov", "off")
     assert fitted == {"gx": False, "gy": False} and "--gauss-markov on fits it" not in printed
     assert printed.count("no Gauss-Markov term, as asked for (--gauss-markov off)") == 2

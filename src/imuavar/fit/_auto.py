@@ -263,8 +263,11 @@ def fit_real(result, y: np.ndarray | None, unit: str | None, *, tau_range: tuple
         # into short-lived Gauss-Markov terms that bias B, so the user is told and decides
         alt, alt_report = judged(True)
         if not alt_report.misfit and "GM" in alt[0].active:
+            # the band is also left by chance (misfit rate 1.25 % on the ideal records, 0.98 % pooled over single
+            # effects: figures/real_effects_validation.md), and following the hint then biases B (helper probe8)
             hint = (f"; with a first-order Gauss-Markov term (correlation time {alt[0].terms['GM_tau'].value:.3g} s) "
-                    "the model holds: --gauss-markov on fits it")
+                    "the model holds: if the sensor has such a hump, --gauss-markov on fits it (the term moves the "
+                    "other values; about 1 record in 100 without a hump leaves the band too)")
     active_fit, c_fit, _ = fitted
     start_factor = _start_bias_factor(window.start_bias_var, fit, active_fit)
     if start_factor > 1.0:
