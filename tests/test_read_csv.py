@@ -169,7 +169,7 @@ def test_not_a_regular_file(tmp_path, kind):
 # ------------------------------------------------------------------------------------------ time columns
 @pytest.mark.parametrize("name, factor, unit", [("time", 1e3, "ms"), ("time", 1e9, "ns"), ("timestamp", 1.0, "s"),
                                                 ("%time", 1e9, "ns"), ("sec", 1.0, "s"), ("time_ns", 1e9, "ns"),
-                                                ("t", 1e6, "us")])
+                                                ("t", 1e6, "us"), ("seconds_elapsed", 1.0, "s")])
 def test_time_columns_and_units(tmp_path, name, factor, unit):
     """Bad input: ms or ns in a column named time were read as s ("0.1 Hz"); timestamp/%time/sec/time_ns."""
     t, v = _log()
@@ -190,6 +190,43 @@ def test_sec_and_nsec_columns(tmp_path):
     text = "header.stamp.sec,header.stamp.nanosec,gz\n" + "".join(f"{s},{n},0.1\n" for s, n in zip(sec, nsec))
     df = read_csv(_write(tmp_path, text))
     assert df.attrs["fs"] == pytest.approx(400.0, rel=1e-9) and df.attrs["timeline"].unit == "ns"
+
+
+def _sensor_logger(tmp_path, name):
+    """Sensor Logger (Android) layout: time (ns since the epoch), seconds_elapsed, z, y, x; 200 Hz."""
+    t = np.arange(400) / 200.0
+    rows = "".join(f"{1_766_635_200_000_000_000 + int(round(s * 1e9))},{s:.6f},0.1,0.2,0.3\n" for s in t)
+    return _write(tmp_path, "time,seconds_elapsed,z,y,x\n" + rows, name)
+
+
+def test_sensor_logger_time_columns(tmp_path):
+    """Probe 8, finding 8: seconds_elapsed was offered as a gyro (--columns seconds_elapsed=gx,z=gy), and the
+    example's other choice (--columns ax,gz) named columns the file does not have."""
+    path = _sensor_logger(tmp_path, "Gyroscope.csv")
+    with pytest.raises(ValueError) as err:
+        read_csv(path)
+    assert str(err.value).startswith(f"{path}: column(s) ['z', 'y', 'x'] are not accelerometer or gyro names")
+    assert "e.g. --columns x=gx,y=gy,z=gz (columns present:" in str(err.value)
+    assert "seconds_elapsed=" not in str(err.value) and "ax,gz" not in str(err.value)
+    df = read_csv(path, columns={"x": "gx", "y": "gy", "z": "gz"})
+    assert df.attrs["time_column"] == "time" and df.attrs["fs"] == pytest.approx(200.0, rel=1e-6)
+    assert list(df.columns) == ["gx", "gy", "gz"] and df["gx"].iloc[0] == 0.3
+    assert any("column(s) ['seconds_elapsed'] are not used" in w for w in df.attrs["warnings"])
+
+
+@pytest.mark.parametrize("name, example", [
+    ("Accelerometer.csv", "e.g. --columns x=ax,y=ay,z=az (columns present"),
+    ("log.csv", "e.g. --columns x=gx,y=gy,z=gz (a gyro's) or x=ax,y=ay,z=az (an accelerometer's) (columns present")])
+def test_columns_example_by_axis_and_file_name(tmp_path, name, example):
+    with pytest.raises(ValueError, match=re.escape(example)):
+        read_csv(_sensor_logger(tmp_path, name))
+
+
+def test_columns_example_names_only_columns_of_the_file(tmp_path):
+    path = _write(tmp_path, "time,AccX,foo,bar\n0,1,2,3\n0.01,1,2,3\n")
+    with pytest.raises(ValueError, match=re.escape("e.g. --columns foo=gx,bar=gy, or to choose the columns to use, "
+                                                   "e.g. --columns AccX (columns present")):
+        read_csv(path)
 
 
 @pytest.mark.parametrize("zone, shift", [("", 0.0), ("Z", 0.0), ("+02:00", -7200.0)])

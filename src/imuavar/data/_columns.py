@@ -15,13 +15,15 @@ import math
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 
 from ._common import CHANNELS
 
 _RAD_TO_DEG = 180.0 / math.pi
 REP103 = {"a": "m/s^2 (REP 103)", "g": "rad/s (REP 103)"}  # what a ROS message's fields are in
 _UNIT = r"(?:[ _\-.]*[\[(]?(?:s|ms|us|µs|ns|sec|secs|msec|usec|nsec|seconds|millis|micros|nanos)[\])]?)?"
-_TIME = re.compile(rf"^(?:%time|t|ts|time|times|timestamp|timestamps|stamp|sec|secs|seconds|elapsed|epoch|"
+_ELAPSED = r"(?:seconds[ _]?elapsed|time[ _]?elapsed|elapsed[ _]?time|elapsed)"  # Sensor Logger: seconds_elapsed
+_TIME = re.compile(rf"^(?:%time|t|ts|time|times|timestamp|timestamps|stamp|sec|secs|seconds|{_ELAPSED}|epoch|"
                    rf"field\.header\.stamp|header\.stamp|(?:time|t|timestamp){_UNIT}){_UNIT}$")
 _SPLIT_SEC = re.compile(r"^(?P<stem>.*?)(?:secs?)$")
 _SPLIT_NSEC = ("nsec", "nsecs", "nanosec", "nanosecs")
@@ -149,8 +151,25 @@ def _time_columns(names: Sequence[str], base: str) -> tuple[str, ...]:
         preferred = header if base == "header" else record
         if len(preferred) == 1 and len(header) + len(record) == len(found):
             return (preferred[0],)
+        absolute = [n for n in found if not re.fullmatch(_ELAPSED + _UNIT, n.strip().lower())]
+        if len(absolute) == 1:  # Sensor Logger's time (ns since the epoch) and seconds_elapsed: the same clock
+            return (absolute[0],)
         raise ValueError(f"several time columns {found}; pass --time-column NAME (or --ignore-time)")
     return tuple(found)
+
+
+def _map_example(unknown: Sequence[str], source: str) -> str:
+    """A ``--columns`` mapping of the columns `unknown` (names in the file only) for the error that lists them:
+    by their axis letters where they end in x, y, z (``z,y,x`` of Sensor Logger: ``x=gx,y=gy,z=gz``), for the
+    sensor the file's name says (``Gyroscope.csv``) or, when it says none, for both."""
+    axis = {n: n.strip().lower()[-1] for n in unknown if n.strip().lower()[-1:] in _AXES}
+    picked = sorted(axis, key=lambda n: axis[n])[:3] if len(set(axis.values())) == len(axis) else []
+    stem = re.sub(r"[^a-z]", "", Path(source).name.lower()) if source else ""
+    kinds = ["g"] if "gyr" in stem else ["a"] if "acc" in stem else ["g", "a"]
+    if not picked:
+        return ",".join(f"{u}={c}" for u, c in zip(unknown[:3], ("gx", "gy", "gz")))
+    maps = [",".join(f"{n}={k}{axis[n]}" for n in picked) for k in kinds]
+    return maps[0] if len(maps) == 1 else f"{maps[0]} (a gyro's) or {maps[1]} (an accelerometer's)"
 
 
 def select(names: Sequence[str], columns: Sequence[str] | Mapping[str, str] | None = None,
@@ -196,7 +215,8 @@ def select(names: Sequence[str], columns: Sequence[str] | Mapping[str, str] | No
         time = (need(time_column),)
     else:
         time = _time_columns(names, base)
-    skip_time = set(time) | ({n for n in names if is_time_name(n)} if not time_column else set())
+    other_times = [n for n in names if is_time_name(n) and n not in time] if not time_column else []
+    skip_time = set(time) | set(other_times)
     chosen: list[tuple[str, str, float]] = []
     ignored, notes = [], []
     if isinstance(columns, str):
@@ -221,12 +241,12 @@ def select(names: Sequence[str], columns: Sequence[str] | Mapping[str, str] | No
             else:
                 unknown.append(name)
         if unknown:
-            example = ",".join(f"{u}={c}" for u, c in zip(unknown[:2], ("gx", "gy"))) or "AccX=ax"
+            choose = (f", or to choose the columns to use, e.g. --columns {','.join(n for n, _, _ in chosen[:3])}"
+                      if chosen else "")
             raise ValueError(
                 f"{prefix}column(s) {unknown} are not accelerometer or gyro names ({', '.join(CHANNELS)}, AccX, "
-                f"gyro_z, ...); pass --columns to map them, e.g. --columns {example}, or to choose the columns "
-                f"to use, e.g. --columns {','.join(c for _, c, _ in chosen[:2]) or 'ax,gz'} (columns present: "
-                f"{names})")
+                f"gyro_z, ...); pass --columns to map them, e.g. --columns {_map_example(unknown, source)}"
+                f"{choose} (columns present: {names})")
     if not chosen:
         raise ValueError(f"{prefix}no accelerometer or gyro column (columns present: {names}); pass --columns")
     outs = [c for _, c, _ in chosen]
@@ -243,6 +263,9 @@ def select(names: Sequence[str], columns: Sequence[str] | Mapping[str, str] | No
         notes.append(f"units from the column names converted to m/s^2 and deg/s: {', '.join(named)}")
     if ignored:
         notes.append(f"column(s) {ignored} are not rates and are not used")
+    if time and other_times:
+        notes.append(f"time column {' + '.join(time)!r} used; column(s) {other_times} are not used (--time-column "
+                     f"chooses another)")
     selection = Selection(tuple(chosen), time, tuple(ignored), tuple(notes))
     unknown_units = [f"{name} ({unit!r})" for name, unit, known in selection.stated.values() if not known]
     if unknown_units:
