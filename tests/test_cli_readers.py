@@ -32,6 +32,22 @@ def _run(capsys, args):
     return code, captured.out, captured.err
 
 
+def test_rows_of_two_sensors_in_one_file_are_refused_before_any_analysis(tmp_path, capsys):
+    """Probe 8, finding 3: following the tool's suggestions (--columns x=gx.. --on-gap interpolate --max-gap 2)
+    analysed ACCEL and GYRO rows as one gyro at the sum of their rates, exit 0."""
+    t = np.arange(600) / 200.0
+    rows = sorted([(s, "GYRO") for s in t] + [(s + 0.0013, "ACCEL") for s in t])
+    path = tmp_path / "phone.csv"
+    path.write_text("timestamp_ns,sensor,x,y,z\n" + "".join(f"{int(s * 1e9)},{k},0.01,-0.02,0.03\n" for s, k in rows))
+    for extra in ([], ["--columns", "x=gx,y=gy,z=gz", "--units", "gyro=rad/s", "--on-gap", "interpolate",
+                       "--max-gap", "2"]):
+        code, out, err = _run(capsys, ["analyze", str(path), "--out", str(tmp_path / "o"), *extra])
+        assert code == 1 and "\n" not in err.strip() and not (tmp_path / "o").exists()
+        assert f"{path}: column 'sensor' holds rows of 2 kinds (ACCEL 600 rows, GYRO 600)" in err
+        assert f"split it first (e.g. awk -F, 'NR<2 || $2==\"GYRO\"' {path} > {tmp_path / 'phone_GYRO.csv'})" in err
+        assert not KEYWORD.search(err)
+
+
 def test_bursty_host_log_is_analysed_at_its_true_rate(tmp_path, capsys):
     t = usb_packets(sample_times(4000, 99.37), np.random.default_rng(1))
     log = _log(tmp_path / "host.csv", t)

@@ -229,6 +229,61 @@ def test_columns_example_names_only_columns_of_the_file(tmp_path):
         read_csv(path)
 
 
+def _interleaved(tmp_path, name="phone.csv", delimiter=","):
+    """Probe 8, finding 3: one file, a text column naming each row's sensor, rows of both in time order."""
+    rng = np.random.default_rng(3)
+    rows = sorted([(int(s * 1e9), "GYRO", *rng.normal(0, 0.01, 3)) for s in np.arange(300) / 200.0]
+                  + [(int(s * 1e9) + 1_300_000, "ACCEL", 0.0, 0.0, 9.8) for s in np.arange(290) / 201.3])
+    text = delimiter.join(["timestamp_ns", "sensor", "x", "y", "z"]) + "\n"
+    text += "".join(delimiter.join([str(r[0]), r[1], *(f"{v:.9g}" for v in r[2:])]) + "\n" for r in rows)
+    return _write(tmp_path, text, name)
+
+
+@pytest.mark.parametrize("columns", [None, {"x": "gx", "y": "gy", "z": "gz"}])
+def test_rows_of_several_sensors_are_refused(tmp_path, columns):
+    """Probe 8, finding 3: the text column was dropped without a word and both sensors' rows read as one gyro
+    (rate the sum of theirs, accelerometer rows in gx..gz), exit 0."""
+    path = _interleaved(tmp_path)
+    with pytest.raises(ValueError) as err:
+        read_csv(path, columns=columns)
+    out = tmp_path / "phone_GYRO.csv"
+    assert str(err.value) == (
+        f"{path}: column 'sensor' holds rows of 2 kinds (ACCEL 290 rows, GYRO 300): read as one stream they would "
+        f"mix (the rate the sum of theirs, one kind's values in the other's axes). imuavar reads one sensor per "
+        f"file; split it first (e.g. awk -F, 'NR<2 || $2==\"GYRO\"' {path} > {out}), or, if the kinds are not "
+        f"sensors, remove the column")
+    _no_keywords(str(err.value))
+
+
+def test_split_command_of_several_sensors_gives_one_sensor(tmp_path):
+    """The command the error gives writes the header and the gyro rows, which then read at the gyro's rate."""
+    import shutil
+    import subprocess
+
+    if shutil.which("awk") is None or shutil.which("zcat") is None:
+        pytest.skip("awk or zcat not installed")
+    path = _interleaved(tmp_path, "phone.csv", delimiter=";")
+    zipped = tmp_path / "phone.csv.gz"
+    zipped.write_bytes(gzip.compress(path.read_bytes()))
+    path.unlink()
+    with pytest.raises(ValueError) as err:
+        read_csv(zipped)
+    command = re.search(r"\(e\.g\. (zcat .*?)\), or", str(err.value))[1]
+    assert command.startswith(f"zcat {zipped} | awk -F';' ")
+    subprocess.run(command, shell=True, check=True)
+    df = read_csv(tmp_path / "phone_GYRO.csv", columns={"x": "gx", "y": "gy", "z": "gz"})
+    assert len(df) == 300 and df.attrs["fs"] == pytest.approx(200.0, rel=1e-3)
+
+
+@pytest.mark.parametrize("values", [["robot1"] * 40, [f"note {i}" for i in range(40)]])
+def test_text_column_of_one_value_or_free_text_is_no_kind_column(tmp_path, values):
+    """A frame_id of one value and free text (more than 16 values) are left out as before, with a note."""
+    rows = "".join(f"{i / 100},{v},0.5\n" for i, v in enumerate(values))
+    df = read_csv(_write(tmp_path, "time,label,gz\n" + rows))
+    assert list(df.columns) == ["gz"] and len(df) == 40
+    assert any("['label'] are not rates" in w for w in df.attrs["warnings"])
+
+
 @pytest.mark.parametrize("zone, shift", [("", 0.0), ("Z", 0.0), ("+02:00", -7200.0)])
 def test_iso_8601_date_time_column(tmp_path, zone, shift):
     """Loggers that stamp with date-times (2026-01-01T00:00:00.010+02:00) are read as seconds from the first stamp."""

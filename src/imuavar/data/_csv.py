@@ -26,6 +26,7 @@ import pandas as pd
 from ..timeline import TimeOptions
 from . import _columns
 from ._common import assemble, scale_factors
+from ._kinds import refuse_kinds
 from ._text import TextSource, open_text, text_source
 
 #: Header keys (case-insensitive) whose value is the sampling frequency in Hz.
@@ -133,6 +134,7 @@ def prepare(path: str | os.PathLike[str], columns, time: TimeOptions, delimiter:
     layout = _scan(src, delimiter, decimal)
     names = _field_names(src.path, layout, columns)
     numeric = dict(zip(names, layout.numeric.values(), strict=True)) if layout.names is None else layout.numeric
+    refuse_kinds(src, layout, names, numeric, {n for n in names if _columns.is_time_name(n)} | {time.column}, decimal)
     sel = _columns.select(names, columns if layout.names is not None else None, time.column,
                           ignore_time=time.ignore, base=time.base, numeric=numeric, source=str(src.path))
     dated = {c for c in sel.time if len(sel.time) == 1 and not numeric.get(c, True)}
