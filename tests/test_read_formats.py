@@ -55,6 +55,26 @@ def test_parquet_nulls_are_an_error(tmp_path):
         read(tmp_path / "null.parquet", fs=10.0)
 
 
+@pytest.mark.parametrize("dictionary", [False, True])
+def test_parquet_rows_of_several_sensors_are_refused(tmp_path, dictionary):
+    """Probe 8, finding 3 in a Parquet table: a text column naming each row's sensor; one value is no kind."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    kinds = pa.array(["ACCEL", "GYRO"] * 50)
+    table = {"time": np.arange(100) / 400.0, "sensor": kinds.dictionary_encode() if dictionary else kinds,
+             "gz": np.zeros(100)}
+    pq.write_table(pa.table(table), tmp_path / "two.parquet")
+    with pytest.raises(ValueError) as err:
+        read(tmp_path / "two.parquet")
+    assert str(err.value).startswith(f"{tmp_path / 'two.parquet'}: column 'sensor' holds rows of 2 kinds "
+                                     f"(ACCEL 50 rows, GYRO 50): ")
+    assert "split it first (one file per value of 'sensor')" in str(err.value)
+    table["sensor"] = pa.array(["GYRO"] * 100)
+    pq.write_table(pa.table(table), tmp_path / "one.parquet")
+    assert read(tmp_path / "one.parquet").attrs["fs"] == pytest.approx(400.0)
+
+
 def test_hdf5_datasets_in_a_group(samples, tmp_path):
     import h5py
 

@@ -22,6 +22,7 @@ import pandas as pd
 from ..timeline import TimeOptions
 from . import _columns
 from ._common import CHANNELS, assemble, scale_factors
+from ._kinds import refuse_parquet_kinds
 
 _FS_NAMES = ("fs", "sample_rate", "sampling_rate", "rate", "frequency", "sampling_frequency", "samplerate")
 _GROUPS = {"a": ("acc", "accel", "accelerometer", "acceleration", "a", "linear_acceleration", "imu_acc"),
@@ -112,6 +113,7 @@ def read_parquet(path: str | os.PathLike[str], *, fs=None, columns=None, scale=N
             pos += len(arr)
         return out
 
+    refuse_parquet_kinds(source, file, names, numeric, {n for n in names if _columns.is_time_name(n)} | {time.column})
     return _table(source, names, column, fs=fs, columns=columns, scale=scale, time=time,
                   stated_fs=_stated(meta, "Parquet metadata"), attrs={"format": "parquet"}, numeric=numeric)
 

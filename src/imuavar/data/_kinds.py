@@ -1,4 +1,4 @@
-"""Refuse a table whose rows are of several kinds, named by a text column (``timestamp_ns,sensor,x,y,z`` with
+"""Refuse a table (CSV, Parquet) whose rows are of several kinds, named by a text column (``timestamp_ns,sensor,x,y,z`` with
 ``ACCEL`` and ``GYRO`` rows interleaved, as phone and embedded loggers write).
 
 Read as one stream, such a file mixes the sensors: the rate is the sum of theirs and one sensor's values go into
@@ -50,18 +50,35 @@ def refuse_kinds(src, layout, names: Sequence[str], numeric: Mapping[str, bool],
             continue
         counts = kind_counts(src, layout, names, name, decimal)
         if counts is not None:
-            raise ValueError(kinds_message(src, layout, names, name, counts))
+            split = _split_command(src, layout, names.index(name) + 1, _example_kind(counts))
+            raise ValueError(kinds_message(str(src.path), name, counts, split))
 
 
-def kinds_message(src, layout, names: Sequence[str], name: str, counts: Mapping[str, int]) -> str:
-    """The one-line error for the kind column `name` with `counts` rows of each kind, with a command that
-    writes one kind's rows (and the lines before the data) to a file of their own."""
+def refuse_parquet_kinds(source: str, file, names: Sequence[str], numeric: Mapping[str, bool],
+                         skip: set[str]) -> None:
+    """Raise if a text column of a Parquet file (a `pyarrow.parquet.ParquetFile`) splits its rows into kinds."""
+    import pyarrow.compute as pc
+
+    for name in names:
+        if numeric.get(name, True) or name in skip:
+            continue
+        counted = pc.value_counts(file.read(columns=[name]).column(0).combine_chunks()).to_pylist()
+        counts = {str(c["values"]): c["counts"] for c in counted if c["values"] not in (None, "")}
+        if 1 < len(counts) <= MAX_KINDS:
+            raise ValueError(kinds_message(source, name, counts, None))
+
+
+def _example_kind(counts: Mapping[str, int]) -> str:
+    return next((k for k in sorted(counts) if "gyr" in k.lower()), max(sorted(counts), key=lambda k: counts[k]))
+
+
+def kinds_message(source: str, name: str, counts: Mapping[str, int], split: str | None) -> str:
+    """The one-line error for the kind column `name` with `counts` rows of each kind; `split`, a command that
+    writes one kind's rows (and the lines before the data) to a file of their own, if there is one."""
     kinds = sorted(counts)
     listed = ", ".join(f"{k} {counts[k]:,}{' rows' if j == 0 else ''}" for j, k in enumerate(kinds))
-    pick = next((k for k in kinds if "gyr" in k.lower()), max(kinds, key=lambda k: counts[k]))
-    split = _split_command(src, layout, names.index(name) + 1, pick)
     how = f"e.g. {split}" if split else f"one file per value of {name!r}"
-    return (f"{src.path}: column {name!r} holds rows of {len(kinds)} kinds ({listed}): read as one stream they "
+    return (f"{source}: column {name!r} holds rows of {len(kinds)} kinds ({listed}): read as one stream they "
             f"would mix (the rate the sum of theirs, one kind's values in the other's axes). imuavar reads one "
             f"sensor per file; split it first ({how}), or, if the kinds are not sensors, remove the column")
 
