@@ -5,9 +5,9 @@ Recognised without ``--columns``: ``ax .. gz`` (any case), common spellings (``A
 ``field.angular_velocity.x`` in rad/s per REP 103, converted to deg/s). Time columns: ``time``, ``t``,
 ``timestamp``, ``stamp``, ``sec``, ``elapsed``, ``seconds_elapsed``, ``%time``, ``field.header.stamp``, with or
 without a unit (``time_ms``, ``t [us]``, ``Timestamp[ns]``), and ``sec`` + ``nsec`` pairs; of a time column and an
-elapsed one (Sensor Logger's ``time`` and ``seconds_elapsed``) the first is used. Columns known not to be rates (sequence numbers, frame ids,
-orientation, covariances, temperature) are left out with a note; any other column is an error naming
-``--columns``.
+elapsed one (Sensor Logger's ``time`` and ``seconds_elapsed``) the first is used. Columns known not to be rates
+(sequence numbers, frame ids, orientation, covariances, temperature) are left out with a note; any other column is
+an error naming ``--columns``.
 """
 
 from __future__ import annotations

@@ -1,5 +1,5 @@
-"""Refuse a table (CSV, Parquet) whose rows are of several kinds, named by a text column (``timestamp_ns,sensor,x,y,z`` with
-``ACCEL`` and ``GYRO`` rows interleaved, as phone and embedded loggers write).
+"""Refuse a table (CSV, Parquet) whose rows are of several kinds, named by a text column
+(``timestamp_ns,sensor,x,y,z`` with ``ACCEL`` and ``GYRO`` rows interleaved, as phone and embedded loggers write).
 
 Read as one stream, such a file mixes the sensors: the rate is the sum of theirs and one sensor's values go into
 the other's axes, with no error. imuavar reads one sensor per file, so the reader stops and says how to split it.
