@@ -47,6 +47,47 @@ def test_units_and_scale_are_applied_chunk_by_chunk(tmp_path):
     np.testing.assert_allclose(lazy["az"].compute(), frame["az"].to_numpy() * 2, rtol=1e-15)
 
 
+def test_units_a_log_states_are_not_converted_twice(tmp_path, capsys):
+    """--units on a log that states its unit (a column gx [rad/s], a bag's sensor_msgs/Imu) is refused as analyze
+    refuses it, with the same message (converted twice it would be 57x off), and no store is left; a stated unit
+    imuavar does not know is refused without --units and read in it with them, streamed (CSV) or not (bag)."""
+    from test_read_bags import write_bag
+
+    n, fs = 2000, 100.0
+    rng = np.random.default_rng(6)
+    rad = 1e-3 * np.sqrt(fs) * rng.normal(size=(n, 3))
+
+    def log(name, unit):
+        path = tmp_path / name
+        np.savetxt(path, np.column_stack([np.arange(n) / fs, rad[:, 0]]), delimiter=",", header=f"time,gx [{unit}]",
+                   comments="", fmt="%.9g")
+        return str(path)
+
+    def errors(command, path, *flags):
+        out = tmp_path / "o.zarr" if command == "convert" else tmp_path / "o"
+        assert main([command, path, str(out), *flags] if command == "convert" else
+                    [command, path, "--out", str(out), "--force", *flags]) == 1
+        err = capsys.readouterr().err.split("\r")[-1].strip()  # after a bag reader's progress bar
+        assert err.startswith("imuavar: error:") and "\n" not in err
+        assert not any(tmp_path.glob("*.zarr")) and not any(tmp_path.glob(".o.zarr*"))
+        return err
+
+    t_ns = 1_700_000_000_000_000_000 + np.arange(n, dtype=np.int64) * 10_000_000
+    bag = str(write_bag(tmp_path / "rec.bag", "ros1", t_ns, rad, rng.normal(size=(n, 3)) * 0.02))
+    for path in (log("stated.csv", "rad/s"), bag):
+        err = errors("convert", path, "--units", "gyro=rad/s")
+        assert "--units gyro=rad/s: the file already states gx's unit (rad/s" in err and err.endswith("drop --units")
+        assert err == errors("analyze", path, "--units", "gyro=rad/s")  # the same check, the same words
+    unknown = log("unknown.csv", "rad/sec")
+    assert errors("convert", unknown) == errors("analyze", unknown)
+    assert "states the unit 'rad/sec', which is not a gyro unit imuavar knows" in errors("convert", unknown)
+    assert main(["convert", unknown, str(tmp_path / "u.zarr"), "--units", "gyro=rad/s"]) == 0
+    np.testing.assert_allclose(open_zarr(tmp_path / "u.zarr")["gx"].compute(), read(log("s.csv", "rad/s"))["gx"],
+                               rtol=1e-15)
+    assert main(["convert", bag, str(tmp_path / "b.zarr")]) == 0
+    np.testing.assert_allclose(open_zarr(tmp_path / "b.zarr")["gx"].compute(), read(bag)["gx"], rtol=1e-15)
+
+
 def test_bad_rows_named_and_no_store_left(tmp_path, capsys):
     log = _csv(tmp_path / "log.csv", n=3000)
     text = log.read_text().splitlines()

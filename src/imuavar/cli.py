@@ -93,7 +93,7 @@ def load_input(source: str, *, fs: float | None, columns, scale, units: dict[str
     """
     from . import data
     from .data import _cli as reader_flags
-    from .units import RATE_UNITS, rate_factor, sensor_kind
+    from .data._common import unit_factors
 
     if _is_zarr(source):
         if fs is not None or columns or scale or units:
@@ -120,20 +120,12 @@ def load_input(source: str, *, fs: float | None, columns, scale, units: dict[str
                                         progress=not getattr(args, "json", False) if progress is None else progress)
     if fs is not None and source in data.registry() and abs(frame.attrs["fs"] - fs) > 1e-9 * fs:
         raise CliError(f"--fs {fs} contradicts the data set's registered rate {frame.attrs['fs']} Hz")
-    stated = frame.attrs.get("stated_units", {})
-    for col in frame.columns:
-        group = sensor_kind(data.UNITS[col])
-        given = units.get(group)
-        where, unit, known = stated.get(col, (None, None, False))
-        if given is not None and known:
-            raise CliError(f"{source}: --units {group}={given}: the file already states {col}'s unit ({unit}, "
-                           f"{where}), read and converted to {data.UNITS[col]}; drop --units")
-        if unit is not None and not known and given is None:
-            known_units = ", ".join(u for u, (kind, _) in RATE_UNITS.items() if kind == group)
-            raise CliError(f"{source}: {where} states the unit {unit!r}, which is not a {group} unit imuavar knows "
-                           f"({known_units}); pass --units {group}=... to say what it is, or --scale for raw counts")
-        if given is not None:
-            frame[col] = frame[col] * rate_factor(given, data.UNITS[col])
+    try:
+        factors = unit_factors(source, frame.attrs.get("stated_units", {}), frame.columns, units)
+    except ValueError as exc:
+        raise CliError(str(exc)) from None
+    for col, factor in factors.items():
+        frame[col] = frame[col] * factor
     return frame
 
 
@@ -269,24 +261,15 @@ def analyze_fleet(args: argparse.Namespace) -> dict:
 
 def convert(args: argparse.Namespace) -> dict:
     """A log into a chunked zarr store (`imuavar.data.convert_to_zarr`), for ``imuavar analyze OUT.zarr``."""
-    from .data import CHANNELS, UNITS, convert_to_zarr
+    from .data import convert_to_zarr
     from .data._cli import delimiter_of, time_options
-    from .data._common import scale_factors
-    from .units import rate_factor, sensor_kind
 
     if _is_zarr(args.log):
         raise CliError(f"{args.log} is already a zarr store (analyse it: imuavar analyze {args.log})")
     if not Path(args.log).exists():
         raise CliError(f"{args.log}: no such file (imuavar convert takes a log file, not a registered data set)")
-    scale, units = _parse_scale(args.scale), _input_units(args.units)
-    if units:  # --units folded into the per-channel factors, so the reader applies them chunk by chunk
-        try:
-            factors = scale_factors(scale, CHANNELS)
-        except ValueError as exc:
-            raise CliError(str(exc)) from None
-        scale = {c: f * (rate_factor(units[sensor_kind(UNITS[c])], UNITS[c]) if sensor_kind(UNITS[c]) in units
-                         else 1.0) for c, f in factors.items()}
-    store, info = convert_to_zarr(args.log, args.out, fs=args.fs, columns=_parse_columns(args.columns), scale=scale,
+    store, info = convert_to_zarr(args.log, args.out, fs=args.fs, columns=_parse_columns(args.columns),
+                                  scale=_parse_scale(args.scale), units=_input_units(args.units),
                                   time=time_options(args), delimiter=delimiter_of(args),
                                   decimal="," if args.decimal_comma else ".", topic=args.topic,
                                   overwrite=args.force)

@@ -87,6 +87,51 @@ def scale_factors(scale: str | Mapping[str, float] | None, names: tuple[str, ...
     return out
 
 
+def unit_factors(source: str, stated: Mapping[str, Any], channels, units: Mapping[str, str]) -> dict[str, float]:
+    """The factor of ``--units`` for each channel it applies to, checked against the units the file states.
+
+    Parameters
+    ----------
+    source : str
+        The file, for messages.
+    stated : mapping
+        A frame's ``attrs["stated_units"]``: channel -> (where, unit, known) for each channel whose unit the
+        file states (a column name ``gx [rad/s]``, a sensor_msgs/Imu topic); a known unit is already converted.
+    channels : iterable of str
+        The output channels read (`CHANNELS` names).
+    units : mapping of str to str
+        ``--units``: sensor group (``"gyro"``, ``"accel"``) -> the unit the file's values are in.
+
+    Returns
+    -------
+    dict of str to float
+        Channel -> factor into m/s^2 or deg/s, for the channels of the groups ``units`` names.
+
+    Raises
+    ------
+    ValueError
+        ``--units`` for a channel whose unit the file states (it would be converted twice), or a stated unit
+        imuavar does not know without ``--units`` (read as deg/s it would be off by a constant factor).
+    """
+    from ..units import RATE_UNITS, rate_factor, sensor_kind
+
+    out = {}
+    for col in channels:
+        group = sensor_kind(UNITS[col])
+        given = units.get(group)
+        where, unit, known = stated.get(col, (None, None, False))
+        if given is not None and known:
+            raise ValueError(f"{source}: --units {group}={given}: the file already states {col}'s unit ({unit}, "
+                             f"{where}), read and converted to {UNITS[col]}; drop --units")
+        if unit is not None and not known and given is None:
+            known_units = ", ".join(u for u, (kind, _) in RATE_UNITS.items() if kind == group)
+            raise ValueError(f"{source}: {where} states the unit {unit!r}, which is not a {group} unit imuavar knows "
+                             f"({known_units}); pass --units {group}=... to say what it is, or --scale for raw counts")
+        if given is not None:
+            out[col] = rate_factor(given, UNITS[col])
+    return out
+
+
 def raw_count_warning(values: Mapping[str, np.ndarray]) -> str | None:
     """A warning when the columns hold only whole numbers within int16 range: raw counts read as units.
 

@@ -18,7 +18,7 @@ import numpy as np
 
 from ..timeline import TimeOptions, regularize
 from . import _csv
-from ._common import raw_count_warning, scale_factors, timing
+from ._common import raw_count_warning, scale_factors, timing, unit_factors
 from ._read import detect_format
 
 #: Formats `convert_to_zarr` streams; the others are read whole first.
@@ -28,9 +28,9 @@ _PIECE = 2**20
 
 def convert_to_zarr(path: str | os.PathLike[str], out: str | os.PathLike[str], *, fs: float | None = None,
                     columns: Sequence[str] | Mapping[str, str] | None = None,
-                    scale: str | Mapping[str, float] | None = None, time: TimeOptions | None = None,
-                    delimiter: str | None = None, decimal: str = ".", topic: str | None = None,
-                    overwrite: bool = False, chunk: int | None = None) -> tuple[Path, dict]:
+                    scale: str | Mapping[str, float] | None = None, units: Mapping[str, str] | None = None,
+                    time: TimeOptions | None = None, delimiter: str | None = None, decimal: str = ".",
+                    topic: str | None = None, overwrite: bool = False, chunk: int | None = None) -> tuple[Path, dict]:
     """Write an IMU log into a chunked zarr store for `imuavar.data.open_zarr` (``imuavar convert``).
 
     Parameters
@@ -43,6 +43,9 @@ def convert_to_zarr(path: str | os.PathLike[str], out: str | os.PathLike[str], *
     fs, columns, scale, time, delimiter, decimal, topic
         As for `imuavar.data.read` (``--fs``, ``--columns``, ``--scale``, the time flags, ``--delimiter``,
         ``--decimal-comma``, ``--topic``).
+    units : mapping of str to str, optional
+        ``--units``: sensor group (``"gyro"``, ``"accel"``) -> the unit the log's values are in; refused for a
+        unit the log states itself, as ``imuavar analyze`` refuses it (`imuavar.data._common.unit_factors`).
     overwrite : bool
         ``--force``: replace an existing store.
     chunk : int, optional
@@ -59,7 +62,8 @@ def convert_to_zarr(path: str | os.PathLike[str], out: str | os.PathLike[str], *
     ------
     ValueError
         As `imuavar.data.read` (naming the file and line), and for a streamed log with gaps unless
-        ``--on-gap error`` reports them: segments and interpolation need the log in memory.
+        ``--on-gap error`` reports them: segments and interpolation need the log in memory; ``--units`` for a
+        unit the log states, or a stated unit imuavar does not know without ``--units``.
 
     Examples
     --------
@@ -80,6 +84,9 @@ def convert_to_zarr(path: str | os.PathLike[str], out: str | os.PathLike[str], *
 
         frame = read(path, fs=fs, columns=columns, scale=scale, time=time, topic=topic if kind == "bag" else None,
                      delimiter=delimiter, decimal=decimal)
+        for c, factor in unit_factors(str(path), frame.attrs.get("stated_units", {}), frame.columns,
+                                      units or {}).items():
+            frame[c] = frame[c] * factor
         if len(frame.attrs.get("segments", ())) > 1:
             raise ValueError(f"{path}: --on-gap segments keeps gaps that a zarr store cannot hold; convert with "
                              "--on-gap interpolate --max-gap N, or analyse the log directly")
@@ -92,8 +99,8 @@ def convert_to_zarr(path: str | os.PathLike[str], out: str | os.PathLike[str], *
                            attrs=meta, n_samples=len(values), overwrite=overwrite, chunk=chunk)
         return store, {"n_samples": len(values), "fs": float(frame.attrs["fs"]), "columns": tuple(frame.columns),
                        "streamed": False, "warnings": list(meta.get("warnings", []))}
-    pieces, meta = _csv_pieces(path, fs=fs, columns=columns, scale=scale, time=time, delimiter=delimiter,
-                               decimal=decimal)
+    pieces, meta = _csv_pieces(path, fs=fs, columns=columns, scale=scale, units=units or {}, time=time,
+                               delimiter=delimiter, decimal=decimal)
     counted = _Counted(pieces)
     store = write_zarr(out, counted, columns=meta["columns"], fs=meta["fs"], units=meta["units"],
                        attrs={k: meta[k] for k in ("source", "fs_source", "time_column", "warnings", "time_origin")
@@ -115,13 +122,15 @@ class _Counted:
             yield piece
 
 
-def _csv_pieces(path, *, fs, columns, scale, time: TimeOptions, delimiter, decimal
+def _csv_pieces(path, *, fs, columns, scale, units, time: TimeOptions, delimiter, decimal
                 ) -> tuple[Iterator[np.ndarray], dict]:
     """The channels of a CSV log in (k, n_channels) float64 pieces, and the store's metadata (known up front)."""
     from . import UNITS
 
     src, layout, names, sel, dated, time = _csv.prepare(path, columns, time, delimiter, decimal)
     factors = scale_factors(scale, tuple(out for _, out, _ in sel.channels))
+    for c, factor in unit_factors(str(src.path), sel.stated_attrs(), factors, units).items():
+        factors[c] *= factor  # --units, applied chunk by chunk with --scale
     channels = _csv.channel_factors(sel, factors)
     warnings, header_fs, _ = _csv.file_attrs(src, layout, sel, factors)
     stamps = None
