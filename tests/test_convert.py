@@ -88,6 +88,28 @@ def test_units_a_log_states_are_not_converted_twice(tmp_path, capsys):
     np.testing.assert_allclose(open_zarr(tmp_path / "b.zarr")["gx"].compute(), read(bag)["gx"], rtol=1e-15)
 
 
+def test_a_raw_count_doubt_reaches_imu_yaml_through_the_store(tmp_path, capsys):
+    """A log of raw counts converted (streamed or read whole) keeps the reader's doubt about its units as such
+    (attrs["unit_warnings"]), so analysing the store opens imu.yaml with it (# UNITS? ...), as analysing the log
+    does."""
+    n, fs = 3000, 100.0
+    rng = np.random.default_rng(8)
+    counts = np.round(np.column_stack([rng.normal(0, 20, (n, 3)) + [0, 0, 16384], rng.normal(0, 5, (n, 3))]))
+    log = tmp_path / "raw.csv"
+    np.savetxt(log, np.column_stack([np.arange(n) / fs, counts]), delimiter=",", header="time,ax,ay,az,gx,gy,gz",
+               comments="", fmt="%.9g")
+    np.save(tmp_path / "raw.npy", np.column_stack([np.arange(n) / fs, counts]))
+    doubts = {}
+    for source, flags in ((tmp_path / "raw.npy", ("--columns", "time,ax,ay,az,gx,gy,gz")), (log, ())):
+        store = tmp_path / f"{source.suffix[1:]}.zarr"
+        assert main(["convert", str(source), str(store), *flags]) == 0
+        (doubts[store.stem],) = open_zarr(store).attrs["unit_warnings"]
+        assert "raw sensor counts?" in doubts[store.stem] and doubts[store.stem] in open_zarr(store).attrs["warnings"]
+    assert main(["analyze", str(store), "--out", str(tmp_path / "o")]) == 0  # the streamed one
+    assert (tmp_path / "o" / "imu.yaml").read_text().startswith(f"# UNITS? {doubts['csv']}\n")
+    capsys.readouterr()
+
+
 def test_bad_rows_named_and_no_store_left(tmp_path, capsys):
     log = _csv(tmp_path / "log.csv", n=3000)
     text = log.read_text().splitlines()

@@ -90,8 +90,8 @@ def convert_to_zarr(path: str | os.PathLike[str], out: str | os.PathLike[str], *
         if len(frame.attrs.get("segments", ())) > 1:
             raise ValueError(f"{path}: --on-gap segments keeps gaps that a zarr store cannot hold; convert with "
                              "--on-gap interpolate --max-gap N, or analyse the log directly")
-        meta = {k: frame.attrs[k] for k in ("source", "topic", "fs_source", "time_column", "warnings")
-                if k in frame.attrs}
+        meta = {k: frame.attrs[k] for k in ("source", "topic", "fs_source", "time_column", "warnings",
+                                            "unit_warnings") if k in frame.attrs}
         values = frame.to_numpy(dtype=np.float64)
         pieces = (values[i: i + _PIECE] for i in range(0, len(values), _PIECE))
         units = {c: u for c, u in frame.attrs["units"].items() if c in frame.columns}
@@ -103,8 +103,8 @@ def convert_to_zarr(path: str | os.PathLike[str], out: str | os.PathLike[str], *
                                delimiter=delimiter, decimal=decimal)
     counted = _Counted(pieces)
     store = write_zarr(out, counted, columns=meta["columns"], fs=meta["fs"], units=meta["units"],
-                       attrs={k: meta[k] for k in ("source", "fs_source", "time_column", "warnings", "time_origin")
-                              if k in meta},
+                       attrs={k: meta[k] for k in ("source", "fs_source", "time_column", "warnings", "unit_warnings",
+                                                   "time_origin") if k in meta},
                        n_samples=meta["n_samples"], overwrite=overwrite, chunk=chunk)
     return store, {"n_samples": counted.n, "fs": meta["fs"], "columns": meta["columns"], "streamed": True,
                    "warnings": list(meta["warnings"])}
@@ -155,7 +155,7 @@ def _csv_pieces(path, *, fs, columns, scale, units, time: TimeOptions, delimiter
     meta = {"columns": tuple(out for _, out, _ in order), "fs": float(tl.fs),
             "units": {o: UNITS[o] for _, o, _ in order},
             "source": str(src.path), "fs_source": tl.fs_source, "time_column": None if time.ignore else sel.time_name,
-            "warnings": found, "n_samples": n}
+            "warnings": found, "unit_warnings": [], "n_samples": n}
     if origin:
         meta["time_origin"] = origin[0].isoformat()  # a date-time column: the first stamp
     return _channel_pieces(src, layout, names, order, decimal, scale is not None, meta), meta
@@ -175,8 +175,9 @@ def _channel_pieces(src, layout, names: list[str], order, decimal: str, scaled: 
         block *= factors
         if rows == 0 and held == 0 and not scaled:
             warning = raw_count_warning({o: block[:, j] for j, (_, o, _) in enumerate(order)})
-            if warning:
-                meta["warnings"].append(f"{src.path}: {warning} (judged on its first {len(block):,} rows)")
+            if warning:  # a doubt about the units, too: imu.yaml's # UNITS? line (`imuavar.characterize`)
+                meta["unit_warnings"].append(f"{src.path}: {warning} (judged on its first {len(block):,} rows)")
+                meta["warnings"].append(meta["unit_warnings"][-1])
         bad = np.isnan(block)
         blank = bad.all(axis=1)
         keep = len(block) - (len(block) if blank.all() else int(np.argmin(blank[::-1])))

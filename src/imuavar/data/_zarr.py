@@ -3,7 +3,8 @@
 A store is a zarr (v3) group holding one 1-D float64 array per channel (``ax ay az gx gy gz`` or any
 subset, dimension ``time``), chunked along time, and group attributes ``imuavar_format`` (1), ``fs``
 (Hz), ``columns`` (their order), ``units`` (per column), ``n_samples``, and whatever else the source
-carried (``source``, ``t0_s``, ``warnings``, ``topic``). xarray opens the same store as a Dataset.
+carried (``source``, ``t0_s``, ``warnings``, ``topic``, ``unit_warnings``: the reader's doubts about the units,
+which ``imuavar analyze`` repeats in imu.yaml). xarray opens the same store as a Dataset.
 """
 
 from __future__ import annotations
