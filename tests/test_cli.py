@@ -8,6 +8,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pandas as pd
 import pytest
 import yaml
 
@@ -181,8 +182,8 @@ def test_summary_keeps_its_schema_and_adds_versions(tmp_path, capsys):
     assert {"source", "fs_hz", "n_samples", "duration_s", "method", "grid", "outputs", "axes", "notes"} <= set(summary)
     assert set(summary["axes"]["gx"]) >= {"unit", "quoted", "si", "notes"}
     assert summary["axes"]["gx"]["si"]["N"]["unit"] == "rad/s/sqrt(Hz)"
-    assert summary["schema_version"] == 4 and summary["imuavar_version"] == imuavar.__version__
-    assert summary["outputs"][-1] == "summary.json" and summary["rostopic"] is None
+    assert summary["schema_version"] == 5 and summary["imuavar_version"] == imuavar.__version__
+    assert summary["outputs"][-1] == "summary.json" and summary["rostopic"] is None and summary["unit_doubts"] == []
 
 
 def test_default_output_folder_is_named_after_the_input(tmp_path, monkeypatch, capsys):
@@ -392,9 +393,10 @@ def test_a_record_too_short_and_a_closed_pipe(tmp_path, capsys):
     assert (tmp_path / "p" / "summary.json").exists()
 
 
-def test_a_doubt_about_the_units_reaches_imu_yaml(tmp_path, capsys):
+def test_a_doubt_about_the_units_reaches_every_output(tmp_path, capsys):
     """An accelerometer log in g read as m/s^2, or raw counts read as units, makes every imu.yaml value wrong by
-    a constant factor: the console's warning is also the file's first lines."""
+    a constant factor: the console's warning is also the first lines of imu.yaml and noise_terms.md, in the same
+    words, marks every row of noise_terms.csv and is summary.json's unit_doubts."""
     log = _write_log(tmp_path / "log.csv")
     data = np.loadtxt(log, delimiter=",", skiprows=1)
     in_g = data.copy()
@@ -407,5 +409,11 @@ def test_a_doubt_about_the_units_reaches_imu_yaml(tmp_path, capsys):
         np.savetxt(path, rows, delimiter=",", header="time_s,ax,ay,az,gx,gy,gz", comments="", fmt=fmt)
         assert main(["analyze", str(path), "--out", str(tmp_path / f"o-{name}")]) == 0
         printed = capsys.readouterr().out
-        first = (tmp_path / f"o-{name}" / "imu.yaml").read_text().splitlines()[0]
+        out = tmp_path / f"o-{name}"
+        first = (out / "imu.yaml").read_text().splitlines()[0]
         assert first.startswith("# UNITS? ") and doubt in first and first[len("# UNITS? "):] in printed
+        assert (out / "noise_terms.md").read_text().startswith(f"{first[2:]}\n\n")
+        table = pd.read_csv(out / "noise_terms.csv", keep_default_na=False)
+        assert table["fit"].str.contains("UNITS?", regex=False).all()
+        doubts = json.loads((out / "summary.json").read_text())["unit_doubts"]
+        assert f"# UNITS? {doubts[0]}" == first

@@ -185,7 +185,7 @@ def test_a_folder_written_by_imuavar_0_1_is_ours(tmp_path, capsys):
                                                   "fs_hz": 100.0, "n_samples": 10, "notes": []}))
     gyro_only = _write_log(tmp_path / "gyro.csv", columns=("gx",))
     assert main(["analyze", str(gyro_only), "--out", str(out)]) == 0
-    assert not (out / "adev_accel.png").exists() and _consistent(out)["schema_version"] == 4
+    assert not (out / "adev_accel.png").exists() and _consistent(out)["schema_version"] == 5
 
 
 def test_savefig_lays_out_each_call_and_gives_the_figure_back_its_layout_engine(tmp_path):

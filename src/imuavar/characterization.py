@@ -32,18 +32,19 @@ from .accuracy._noise_id import MIN_AVERAGES
 from .avar import AllanResult, allan_variance, cluster_sizes, segmented_avar
 from .checks import check_column, check_gravity
 from .deviations import DeviationResult, hadamard_variance, modified_allan_variance
-from .export import _log_kalibr_yaml, nominal_rate
+from .export import _log_kalibr_yaml, nominal_rate, unit_doubt_lines
 from .fit import NoiseFit, fit_noise
 from .model import TERMS
 
 __all__ = ["SCHEMA_VERSION", "Characterization", "Finding", "characterize"]
 
-SCHEMA_VERSION = 4
+SCHEMA_VERSION = 5
 """Version of summary.json. Versions only add keys: 1 had no ``schema_version``; 2 adds it, ``imuavar_version``,
 ``findings``, ``skipped_axes``, ``rostopic`` and ``update_rate_hz``; 3 adds per axis ``window`` (the tau range
 fitted, what was left out or modelled and why, the misfit verdict: `imuavar.fit.FitWindow.as_dict`),
 ``misfit``, and top-level ``spikes`` (per axis with spikes: count, first sample indices, whether excluded); 4 adds
-``window.n_start_factor`` (N's interval widening for the window start's bias, 1 if none)."""
+``window.n_start_factor`` (N's interval widening for the window start's bias, 1 if none); 5 adds ``unit_doubts``
+(the doubts about the data's units that open imu.yaml and noise_terms.md)."""
 
 SENSORS: tuple[str, ...] = ("gyro", "accel")
 
@@ -121,6 +122,9 @@ class Characterization:
     deviations, deviation_bands : mapping of str to DeviationResult and ConfidenceIntervals
         For ``"ohdev"`` or ``"mdev"``: that deviation of each analysed axis and its 68 % band (empty for
         ``"oadev"``).
+    unit_doubts : tuple of str
+        Doubts about the data's units (the reader's raw-count warning, the gravity check): each opens imu.yaml
+        and noise_terms.md (`imuavar.export.unit_doubt_lines`) and marks noise_terms' rows.
     """
 
     source: str
@@ -141,6 +145,7 @@ class Characterization:
     deviations: Mapping[str, DeviationResult] = field(default_factory=dict, repr=False)
     deviation_bands: Mapping[str, ConfidenceIntervals] = field(default_factory=dict, repr=False)
     spikes: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+    unit_doubts: tuple[str, ...] = ()
 
     @property
     def warnings(self) -> tuple[Finding, ...]:
@@ -163,16 +168,18 @@ class Characterization:
     def table(self, units: Literal["input", "si", "quoted"] = "quoted"):
         """Noise terms of every axis as one tidy DataFrame (axis first); a left-out axis has NaN rows.
 
-        The last column, ``fit``, marks the rows of a fit the model does not describe (`misfit_label`).
+        The last column, ``fit``, marks the rows of a fit the model does not describe (`misfit_label`), of an
+        axis with spikes, and every row when the data's units are in doubt (`unit_doubts`).
         """
         import pandas as pd
 
         frames = []
+        units_mark = "UNITS? (see noise_terms.md)" if self.unit_doubts else ""
         for col in self.columns:
             if col in self.fits:
                 frame = self.fits[col].to_frame(units)
-                marks = ["; ".join(x for x in (misfit_label(self.fits[col], term), self._spike_label(col)) if x)
-                         for term in frame["term"]]
+                marks = ["; ".join(x for x in (misfit_label(self.fits[col], term), self._spike_label(col), units_mark)
+                                   if x) for term in frame["term"]]
                 frames.append(frame.assign(axis=col, fit=marks))
             elif col in self.skipped:
                 note = f"axis not analysed: {self.skipped[col]}"
@@ -202,6 +209,7 @@ class Characterization:
             "findings": [f.as_dict() for f in self.findings],
             "rostopic": self.rostopic,
             "spikes": {col: dict(v) for col, v in self.spikes.items()},
+            "unit_doubts": list(self.unit_doubts),
             "update_rate_hz": None if self.kalibr_yaml is None else nominal_rate(self.fs),
         }
 
@@ -269,7 +277,8 @@ class Characterization:
             table = self.table("quoted")
             for fmt in ("csv", "md"):
                 with stage.file(f"noise_terms.{fmt}"):
-                    write_table(table, stage.root, "noise_terms", formats=(fmt,))
+                    write_table(table, stage.root, "noise_terms", formats=(fmt,),
+                                preamble="".join(f"{line}\n\n" for line in unit_doubt_lines(self.unit_doubts)))
             named = [(f"adev_{kind}", fig) for kind, fig in self.figures().items()]
             named += [(f"{self.deviation}_{kind}", fig) for kind, fig in self.deviation_figures().items()]
             files = [f"{name}.{fmt}" for name, _ in named for fmt in ("png", "svg")]
@@ -502,21 +511,13 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
             raise ValueError(f"column {next(iter(skipped))}: {next(iter(skipped.values()))}"
                              + (f" (and the same for {', '.join(list(skipped)[1:])})" if len(skipped) > 1 else ""))
         raise ValueError(f"no axis could be analysed: {reasons}")
-    kalibr, kalibr_notes = _log_kalibr_yaml(fits, unit_of, fs, rostopic, skipped)
+    kalibr, kalibr_notes = _log_kalibr_yaml(fits, unit_of, fs, rostopic, skipped, spikes, unit_doubts)
     kalibr_findings = [Finding("note", None, note) for note in kalibr_notes]
-    if kalibr is not None and spikes:
-        kalibr = "".join(f"# {col}: {s['count']} spike sample(s) "
-                         + ("found; the axis was not analysed (LEFT OUT below)\n" if col in skipped else
-                            "replaced by the running median (--exclude-spikes)\n" if s["excluded"] else
-                            "kept in the analysis (--exclude-spikes replaces them)\n")
-                         for col, s in spikes.items()) + kalibr
-    if kalibr is not None and unit_doubts:  # values in the wrong unit would be wrong by a constant factor
-        kalibr = "".join(f"# UNITS? {' '.join(d.split())}\n" for d in unit_doubts) + kalibr
     return Characterization(source=source, fs=fs, n_samples=int(n_rows), columns=tuple(cols),
                             units=dict(unit_of), method=method, grid=grid, results=results, bands=bands,
                             fits=fits, skipped=skipped, findings=tuple(findings + kalibr_findings),
                             rostopic=rostopic, kalibr_yaml=kalibr, deviation=deviation, deviations=devs,
-                            deviation_bands=dev_bands, spikes=spikes)
+                            deviation_bands=dev_bands, spikes=spikes, unit_doubts=tuple(unit_doubts))
 
 
 # ------------------------------------------------------------------------------------------- pieces

@@ -12,7 +12,7 @@ from . import units as _units
 if TYPE_CHECKING:
     from .fit import NoiseFit
 
-__all__ = ["PLACEHOLDER_TOPIC", "nominal_rate", "to_kalibr_yaml"]
+__all__ = ["PLACEHOLDER_TOPIC", "nominal_rate", "to_kalibr_yaml", "unit_doubt_lines"]
 
 
 def _kalibr_values(fits, kind: str, role: str, missing: str) -> tuple[float, float, list[str], list[str]]:
@@ -184,13 +184,29 @@ def nominal_rate(rate: float) -> float:
     return float(f"{rate:.6g}")
 
 
+def unit_doubt_lines(doubts: Iterable[str]) -> list[str]:
+    """The doubts about a log's units (`imuavar.Characterization.unit_doubts`), one line each, as imu.yaml (behind
+    ``#``) and noise_terms.md open with them: ``UNITS? <the console's warning>``.
+
+    Examples
+    --------
+    >>> unit_doubt_lines(["static accelerometers: 9.6 g,\n  not 1 g"])
+    ['UNITS? static accelerometers: 9.6 g, not 1 g']
+    """
+    return [f"UNITS? {' '.join(str(d).split())}" for d in doubts]
+
+
 def _log_kalibr_yaml(fits: Mapping[str, NoiseFit], unit_of: Mapping[str, str], fs: float, rostopic: str | None,
-                    skipped: Mapping[str, str]) -> tuple[str | None, list[str]]:
+                     skipped: Mapping[str, str], spikes: Mapping[str, Mapping] | None = None,
+                     unit_doubts: Iterable[str] = ()) -> tuple[str | None, list[str]]:
     """imu.yaml of a log's fitted axes (`imuavar.characterize`'s), or None, and the notes to report: why it was
     not written, or which of its values are upper bounds or placeholders.
 
     ``fits`` by column, ``unit_of`` each column's rate unit, ``fs`` the rate (Hz), ``skipped`` the columns not
-    analysed, with the reason (named in the file where their sensor's values come from the other axes).
+    analysed, with the reason (named in the file where their sensor's values come from the other axes),
+    ``spikes`` the axes with spike samples (`imuavar.checks.check_column`: ``count``, ``excluded``) and
+    ``unit_doubts`` the doubts about the data's units: each is a comment line at the top of the file (values in
+    the wrong unit would all be off by a constant factor).
     """
     by_kind: dict[str | None, dict[str, NoiseFit]] = {}
     for col, fit in fits.items():
@@ -205,4 +221,10 @@ def _log_kalibr_yaml(fits: Mapping[str, NoiseFit], unit_of: Mapping[str, str], f
                               missing="upper-bound", left_out=left_out)
     except ValueError as exc:
         return None, [f"imu.yaml not written: {exc}"]
-    return text, [line[2:] for line in text.splitlines() if "upper bound is used" in line or "is a placeholder" in line]
+    notes = [line[2:] for line in text.splitlines() if "upper bound is used" in line or "is a placeholder" in line]
+    text = "".join(f"# {col}: {s['count']} spike sample(s) "
+                   + ("found; the axis was not analysed (LEFT OUT below)\n" if col in skipped else
+                      "replaced by the running median (--exclude-spikes)\n" if s["excluded"] else
+                      "kept in the analysis (--exclude-spikes replaces them)\n")
+                   for col, s in (spikes or {}).items()) + text
+    return "".join(f"# {line}\n" for line in unit_doubt_lines(unit_doubts)) + text, notes

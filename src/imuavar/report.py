@@ -41,11 +41,11 @@ def to_markdown(table: pd.DataFrame, *, digits: int = 4, index: bool = False) ->
 
 
 def write_table(table: pd.DataFrame, directory: str | Path, name: str, *, digits: int = 4,
-                index: bool = False, formats: tuple[str, ...] = ("csv", "md")) -> tuple[Path, ...]:
+                index: bool = False, formats: tuple[str, ...] = ("csv", "md"), preamble: str = "") -> tuple[Path, ...]:
     """Write ``table`` as ``directory/name.csv`` (`SIGNIFICANT_DIGITS`) and ``directory/name.md`` (``digits``);
     return the paths.
 
-    ``formats`` chooses which of the two are written.
+    ``formats`` chooses which of the two are written; ``preamble`` is Markdown written before the Markdown table.
     """
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
@@ -55,7 +55,7 @@ def write_table(table: pd.DataFrame, directory: str | Path, name: str, *, digits
         if fmt == "csv":
             table.to_csv(path, index=index, float_format=f"%.{SIGNIFICANT_DIGITS}g", lineterminator="\n")
         elif fmt == "md":
-            path.write_text(to_markdown(table, digits=digits, index=index), encoding="utf-8")
+            path.write_text(preamble + to_markdown(table, digits=digits, index=index), encoding="utf-8")
         else:
             raise ValueError(f"formats must be 'csv' and/or 'md', got {fmt!r}")
         paths.append(path)
