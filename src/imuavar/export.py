@@ -190,7 +190,7 @@ def unit_doubt_lines(doubts: Iterable[str]) -> list[str]:
 
     Examples
     --------
-    >>> unit_doubt_lines(["static accelerometers: 9.6 g,\n  not 1 g"])
+    >>> unit_doubt_lines(["static accelerometers: 9.6 g,   not 1 g "])  # one line, single spaces
     ['UNITS? static accelerometers: 9.6 g, not 1 g']
     """
     return [f"UNITS? {' '.join(str(d).split())}" for d in doubts]
