@@ -402,6 +402,10 @@ def test_to_dict_has_every_field_and_survives_json_unchanged():
     d = tl.to_dict()
     assert set(d) == {f.name for f in fields(timeline.Timeline)}
     assert json.loads(json.dumps(d)) == d  # plain lists and dicts only: JSON gives back the same
+    assert tl.unit_doubts == () and analyze(np.arange(9) * 10.0, unit="us").to_dict()["unit_doubts"] == [
+        "--time-unit us gives 1e+05 Hz, not the rate of an IMU log (1-10000 Hz); read as ms (inferred from the "
+        "spacing (100 Hz)) the stamps give 100 Hz: pass --time-unit ms if that is their unit (--time-unit us is "
+        "used, as given)"]
 
 
 def test_jitter_statement_gives_the_intervals_and_deviations_in_ms_and_the_largest_in_periods():
@@ -644,8 +648,10 @@ def test_an_inferred_unit_is_noted_when_another_would_do(stamps, name, unit, fs,
 
 @pytest.mark.parametrize("stamps, unit, note", [
     (np.arange(3000) * 5.0, "ms", None),                        # 200 Hz
-    (np.arange(300) * 2.0, "s", None),                          # 0.5 Hz: slow, but an IMU rate
-    (np.arange(300) * 100.0, "s", None),                        # 0.01 Hz: the range is inclusive
+    (np.arange(300) * 1.0, "s", None),                          # 1 Hz: slow, but an IMU rate
+    (np.arange(300) * 2.0, "s",                                 # 0.5 Hz, where ms gives a usual rate: doubted
+     "--time-unit s gives 0.5 Hz, not the rate of an IMU log (1-10000 Hz); read as ms (inferred from the spacing "
+     "(500 Hz)) the stamps give 500 Hz: pass --time-unit ms if that is their unit (--time-unit s is used, as given)"),
     (np.arange(3000) * 1e-7, "s", "the stamps imply 1e+07 Hz in s, not an IMU rate: check --time-unit"),
     (np.arange(300) * 200.0, "s", "the stamps imply 0.005 Hz in s, not an IMU rate: check --time-unit"),
 ])
@@ -737,3 +743,29 @@ def test_epoch_stamps_are_recognised_by_the_first_stamp():
     # the record starts 5 ms before 2100-01-01, the end of the epoch range: the first stamp decides
     tl = analyze(4_102_444_799.995 + np.arange(1000) * 0.01)
     assert (tl.unit, tl.unit_source) == ("s", "inferred: epoch time stamps")
+
+
+def test_a_given_time_unit_1000x_off_is_used_with_a_warning(tmp_path):
+    """Stamps in us read with --time-unit ms give a 0.1 Hz record: used as given (the user said so), with a
+    warning naming both rates and the flag value the stamps suggest, also a doubt about the units
+    (attrs["unit_warnings"]: imu.yaml's # UNITS? line). A given unit that gives an IMU rate, or none that the
+    stamps suggest, is not doubted."""
+    from imuavar.data import read
+
+    us = np.arange(4000) * 10_000.0  # 100 Hz in us
+    tl = analyze(us, unit="ms")
+    assert tl.fs == pytest.approx(0.1) and tl.unit == "ms"
+    warning = ("--time-unit ms gives 0.1 Hz, not the rate of an IMU log (1-10000 Hz); read as us (inferred from "
+               "the spacing (100 Hz)) the stamps give 100 Hz: pass --time-unit us if that is their unit "
+               "(--time-unit ms is used, as given)")
+    assert tl.unit_doubts == (warning,) and warning in tl.describe()
+    assert analyze(us, unit="us").unit_doubts == analyze(us).unit_doubts == ()
+    assert analyze(np.arange(100) / 5.0, unit="s").unit_doubts == ()  # 5 Hz in s: a slow logger, believed
+    assert analyze(np.arange(100) * 1e-4, unit="s").unit_doubts == ()  # 10 kHz, the widest band's edge
+    assert analyze(np.arange(100) * 200.0, unit="s").unit_doubts == ()  # 0.005 Hz; 5 Hz in ms, 5 kHz in us
+    log = tmp_path / "log.csv"
+    np.savetxt(log, np.column_stack([us, np.random.default_rng(3).normal(size=4000)]), delimiter=",",
+               header="time,gx", comments="", fmt="%.9g")
+    frame = read(log, time=TimeOptions(unit="ms"))
+    assert frame.attrs["fs"] == pytest.approx(0.1)
+    assert warning in frame.attrs["warnings"] and frame.attrs["unit_warnings"] == [warning]

@@ -187,6 +187,11 @@ class Timeline:
         Whether sample indices map to file lines (then ``first_line`` is the line of sample 0).
     first_line : int or None
         1-based file line of sample 0.
+    notes : tuple of str
+        Findings for the console (`describe`).
+    unit_doubts : tuple of str
+        The notes that doubt the stamps' unit (a ``--time-unit`` whose rate is implausible where the unit the
+        stamps suggest gives a plausible one): every rate and noise term would be off by a constant factor.
     """
 
     fs: float
@@ -211,6 +216,7 @@ class Timeline:
     window: int = 0
     first_line: int | None = None
     notes: tuple[str, ...] = field(default_factory=tuple)
+    unit_doubts: tuple[str, ...] = field(default_factory=tuple)
 
     @property
     def has_stamps(self) -> bool:
@@ -271,6 +277,7 @@ class Timeline:
         d["gaps"] = [asdict(g) for g in self.gaps]
         d["segments"] = [list(s) for s in self.segments]
         d["notes"] = list(self.notes)
+        d["unit_doubts"] = list(self.unit_doubts)
         return d
 
 
@@ -389,11 +396,14 @@ def analyze(stamps: np.ndarray, *, unit: str | None = None, name: str | None = N
     if not (period_raw > 0):
         raise ValueError("the time stamps do not advance (most are equal); use --ignore-time with --fs")
     notes: list[str] = []
+    doubts: list[str] = []
     if unit is None:
         unit, unit_source = infer_unit(np.asarray([first_stamp]), name, period_raw)  # raw may be overwritten
         if "would also be possible" in unit_source or "--time-unit" in unit_source:
             notes.append(f"time unit {unit}: {unit_source}")
     else:
+        if unit_source is None:  # --time-unit: used as given, but not believed without a look at the stamps
+            doubts += _given_unit_doubt(unit, first_stamp, name, period_raw)
         unit_source = unit_source or "given (--time-unit)"
     t = rel
     if TIME_UNITS[unit] != 1.0:
@@ -401,7 +411,8 @@ def analyze(stamps: np.ndarray, *, unit: str | None = None, name: str | None = N
     del rel
     period = period_raw * TIME_UNITS[unit]
     rate = 1.0 / period
-    if not (0.01 <= rate <= 1e6):
+    notes += doubts
+    if not (0.01 <= rate <= 1e6) and not doubts:
         notes.append(f"the stamps imply {rate:.4g} Hz in {unit}, not an IMU rate: check --time-unit")
 
     dt = np.diff(t)
@@ -439,7 +450,23 @@ def analyze(stamps: np.ndarray, *, unit: str | None = None, name: str | None = N
         interval_mean_s=interval_stats[1], interval_max_s=interval_stats[2], jitter_median_s=jitter[0],
         jitter_p99_s=jitter[1], jitter_max_s=jitter[2], gaps=gaps, segments=tuple(segments), n_duplicates=n_dup,
         n_backwards=n_back, first_duplicate=first_dup, first_backward=first_back, window=width,
-        first_line=first_line, notes=tuple(notes))
+        first_line=first_line, notes=tuple(notes), unit_doubts=tuple(doubts))
+
+
+def _given_unit_doubt(unit: str, first_stamp, name: str | None, period_raw: float) -> list[str]:
+    """The warning for a ``--time-unit`` whose rate is not an IMU log's (outside `WIDE_RATES_HZ`) where the unit
+    `infer_unit` finds gives a usual one (within `CORE_RATES_HZ`: stamps in us read with ``--time-unit ms`` give
+    0.1 Hz instead of 100 Hz)."""
+    rate = 1.0 / (period_raw * TIME_UNITS[unit])
+    if WIDE_RATES_HZ[0] <= rate <= WIDE_RATES_HZ[1]:
+        return []
+    inferred, why = infer_unit(np.asarray([first_stamp]), name, period_raw)
+    other = 1.0 / (period_raw * TIME_UNITS[inferred])
+    if inferred == unit or not CORE_RATES_HZ[0] <= other <= CORE_RATES_HZ[1]:
+        return []
+    return [f"--time-unit {unit} gives {rate:.4g} Hz, not the rate of an IMU log ({WIDE_RATES_HZ[0]:g}-"
+            f"{WIDE_RATES_HZ[1]:g} Hz); read as {inferred} ({why}) the stamps give {other:.4g} Hz: pass --time-unit "
+            f"{inferred} if that is their unit (--time-unit {unit} is used, as given)"]
 
 
 def _order_stats(x: np.ndarray, quantiles: tuple[float, ...], in_place: bool = False) -> tuple[float, ...]:

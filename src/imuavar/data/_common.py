@@ -298,7 +298,7 @@ def assemble(source: str, values: dict[str, np.ndarray], stamps: np.ndarray | No
                      f"{len(tl.gaps)} gap(s) (they lower the short-tau AVAR slightly)")
     if len(segments) > 1:
         found.append(f"--on-gap segments: {len(segments)} gap-free segments, analysed with exact term counts")
-    unit_warnings = []
+    unit_warnings = list(tl.unit_doubts)
     if not scaled:
         warning = raw_count_warning(out)
         if warning:

@@ -155,7 +155,7 @@ def _csv_pieces(path, *, fs, columns, scale, units, time: TimeOptions, delimiter
     meta = {"columns": tuple(out for _, out, _ in order), "fs": float(tl.fs),
             "units": {o: UNITS[o] for _, o, _ in order},
             "source": str(src.path), "fs_source": tl.fs_source, "time_column": None if time.ignore else sel.time_name,
-            "warnings": found, "unit_warnings": [], "n_samples": n}
+            "warnings": found, "unit_warnings": list(tl.unit_doubts), "n_samples": n}
     if origin:
         meta["time_origin"] = origin[0].isoformat()  # a date-time column: the first stamp
     return _channel_pieces(src, layout, names, order, decimal, scale is not None, meta), meta
