@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import math
 import subprocess
 import sys
 
@@ -106,6 +105,10 @@ def test_module_entry_point_and_debug(tmp_path):
     assert bad.returncode != 0 and "Traceback" in bad.stderr
 
 
+def _no_constant(token):
+    raise AssertionError(f"{token} is not JSON (jq and JavaScript reject it)")
+
+
 def test_kalibr_yaml_uses_upper_bound_when_random_walk_is_not_resolved(tmp_path, capsys):
     # 60 s of pure white noise: no rate random walk to resolve, so K is NaN with a finite upper bound.
     rng = np.random.default_rng(11)
@@ -118,6 +121,10 @@ def test_kalibr_yaml_uses_upper_bound_when_random_walk_is_not_resolved(tmp_path,
     text = (tmp_path / "o" / "imu.yaml").read_text()
     doc = yaml.safe_load(text)
     assert doc["gyroscope_random_walk"] > 0 and "upper bound is used" in text
+    # summary.json is strict JSON (jq, JavaScript): the unresolved K is null, not a bare NaN token
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text(), parse_constant=_no_constant)
+    (k,) = summary["axes"]["gx"]["quoted"]["K"]
+    assert summary["axes"]["gx"]["si"]["K"]["value"] is k["value"] is None and k["high"] > 0
     # 6000 white samples: the ADEV at m = 1 has about 1 % standard error, so 5 % is over 4 standard errors.
     assert doc["gyroscope_noise_density"] == pytest.approx(np.deg2rad(0.01), rel=0.05)
     assert doc["accelerometer_noise_density"] == pytest.approx(0.002, rel=0.05)
@@ -175,9 +182,9 @@ def test_summary_keeps_its_schema_and_adds_versions(tmp_path, capsys):
 
     log = _write_log(tmp_path / "log.csv", n=2000)
     assert main(["analyze", str(log), "--out", str(tmp_path / "o"), "--json", "--method", "slopes"]) == 0
-    printed = json.loads(capsys.readouterr().out)
-    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
-    assert printed == summary
+    printed = json.loads(capsys.readouterr().out, parse_constant=_no_constant)
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text(), parse_constant=_no_constant)
+    assert printed == summary and None in [v["value"] for v in summary["axes"]["gx"]["si"].values()]
     # schema 1, which users' scripts read: still there under the same names
     assert {"source", "fs_hz", "n_samples", "duration_s", "method", "grid", "outputs", "axes", "notes"} <= set(summary)
     assert set(summary["axes"]["gx"]) >= {"unit", "quoted", "si", "notes"}
@@ -303,7 +310,7 @@ def test_gauss_markov_flag_forces_the_term_in_or_out(tmp_path, capsys):
         assert main(["analyze", str(log), "--out", str(out), *flags]) == 0
         printed = capsys.readouterr().out
         axes = json.loads((out / "summary.json").read_text())["axes"]
-        return printed, {axis: math.isfinite(axes[axis]["si"].get("GM_sigma", {"value": math.nan})["value"])
+        return printed, {axis: axes[axis]["si"].get("GM_sigma", {"value": None})["value"] is not None
                          for axis in ("gx", "gy")}
 
     printed, fitted = run()

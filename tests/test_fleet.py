@@ -88,7 +88,8 @@ def test_convert_then_analyze_the_store(tmp_path, capsys):
     for axis in ("gx", "az"):
         for term, rows in from_csv["axes"][axis]["quoted"].items():
             got = from_store["axes"][axis]["quoted"][term]
-            np.testing.assert_allclose([r["value"] for r in got], [r["value"] for r in rows], rtol=1e-9)
+            np.testing.assert_allclose(np.array([r["value"] for r in got], dtype=float),  # null (undetermined): NaN
+                                       np.array([r["value"] for r in rows], dtype=float), rtol=1e-9)
     assert main(["analyze", str(store), "--fs", "50"]) == 1
     assert "carries its rate and units" in capsys.readouterr().err
 

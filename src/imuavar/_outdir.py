@@ -31,6 +31,8 @@ import tempfile
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 
+from . import _json
+
 try:
     import fcntl
 except ImportError:  # pragma: no cover - not POSIX: no lock (and a note in OutputBusyError's docstring)
@@ -232,7 +234,7 @@ def _write_manifest(root: Path, names: Sequence[str], source: str | None = None)
 
     doc = {"writer": "imuavar", "imuavar_version": __version__, "files": list(names),
            **({"input": input_id(source)} if source is not None else {})}
-    (root / MANIFEST).write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
+    (root / MANIFEST).write_text(_json.dumps(doc, indent=2) + "\n", encoding="utf-8")
 
 
 def _sync_folder(root: Path, names: Sequence[str]) -> None:

@@ -12,7 +12,6 @@ outputs (noise_terms.csv/.md, adev_<sensor>.png/.svg, with ``deviation`` ohdev o
 from __future__ import annotations
 
 import functools
-import json
 import math
 import os
 from collections.abc import Mapping, Sequence
@@ -22,6 +21,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from . import _json
 from . import units as _units
 from ._axes import AxisProgress, run_axes
 from ._columns import as_columns, rate, units_of
@@ -44,7 +44,8 @@ SCHEMA_VERSION = 5
 fitted, what was left out or modelled and why, the misfit verdict: `imuavar.fit.FitWindow.as_dict`),
 ``misfit``, and top-level ``spikes`` (per axis with spikes: count, first sample indices, whether excluded); 4 adds
 ``window.n_start_factor`` (N's interval widening for the window start's bias, 1 if none); 5 adds ``unit_doubts``
-(the doubts about the data's units that open imu.yaml and noise_terms.md)."""
+(the doubts about the data's units that open imu.yaml and noise_terms.md) and is strict JSON (`imuavar._json`): a
+number the data do not determine is null (before: a bare NaN token, which jq and JavaScript reject)."""
 
 SENSORS: tuple[str, ...] = ("gyro", "accel")
 
@@ -304,7 +305,7 @@ class Characterization:
                     path.write_text(self.kalibr_yaml, encoding="utf-8")
             summary = self.summary([*stage.names, "summary.json"])
             with stage.file("summary.json") as path:
-                path.write_text(json.dumps(summary, indent=2, sort_keys=True, default=float) + "\n", encoding="utf-8")
+                path.write_text(_json.dumps(summary, indent=2, sort_keys=True) + "\n", encoding="utf-8")
 
         return write_folder(out_dir, write, force=force, source=self.source)
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import difflib
-import json
 import os
 import sys
 from pathlib import Path
@@ -192,6 +191,7 @@ def _fleet_one(source: str, out: Path, options: dict):
 
 
 def analyze(args: argparse.Namespace) -> dict:
+    from . import _json
     from .report import to_markdown
 
     if len(args.files) > 1 or args.workers is not None or args.scheduler is not None:
@@ -203,7 +203,7 @@ def analyze(args: argparse.Namespace) -> dict:
     if args.json:  # stdout is the JSON; the findings still reach the console
         for finding in result.findings:
             print(f"{finding.level}: {finding}", file=sys.stderr)
-        print(json.dumps(summary, indent=2, sort_keys=True, default=float))
+        print(_json.dumps(summary, indent=2, sort_keys=True))
         return summary
     print(f"{args.file}: {result.n_samples:,} samples at {result.fs:g} Hz ({result.n_samples / result.fs:,.0f} s), "
           f"method {args.method}")

@@ -12,7 +12,6 @@ of that axis is a misfit are counted, not pooled) and
 
 from __future__ import annotations
 
-import json
 import os
 import sys
 from collections.abc import Callable, Mapping, Sequence
@@ -21,6 +20,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from . import _json
 
 FLEET_FOLDER = "fleet"
 SPREAD_PERCENTILES = (5.0, 95.0)
@@ -130,7 +131,7 @@ class Fleet:
                 finally:
                     plt.close(fig)
             with stage.file("fleet_summary.json") as path:
-                path.write_text(json.dumps(self.summary(), indent=2, sort_keys=True) + "\n", encoding="utf-8")
+                path.write_text(_json.dumps(self.summary(), indent=2, sort_keys=True) + "\n", encoding="utf-8")
 
         return write_folder(out_dir, write, force=force)
 

@@ -8,7 +8,6 @@ kernels, another BLAS) do not change a committed file.
 
 from __future__ import annotations
 
-import json
 import math
 import time
 from collections.abc import Callable
@@ -17,6 +16,8 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+
+from . import _json
 
 #: Significant digits of the floats in committed CSV tables and in ``figures/results.json``.
 SIGNIFICANT_DIGITS = 6
@@ -130,7 +131,9 @@ def write_results(results: dict, path: str | Path, *, rounded: bool = False) -> 
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    text = json.dumps(_jsonable(results, SIGNIFICANT_DIGITS if rounded else None), indent=2, sort_keys=True)
+    # strict JSON as every imuavar writer (`imuavar._json`); a non-finite result stays visible as "nan"/"inf"
+    # (the committed figures/results.json and its readers keep that convention; summary.json writes null)
+    text = _json.dumps(_jsonable(results, SIGNIFICANT_DIGITS if rounded else None), indent=2, sort_keys=True)
     path.write_text(text + "\n", encoding="utf-8")
     return path
 
