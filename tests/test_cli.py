@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import json
-import math
 import subprocess
 import sys
 
 import numpy as np
+import pandas as pd
 import pytest
 import yaml
 
@@ -105,6 +105,10 @@ def test_module_entry_point_and_debug(tmp_path):
     assert bad.returncode != 0 and "Traceback" in bad.stderr
 
 
+def _no_constant(token):
+    raise AssertionError(f"{token} is not JSON (jq and JavaScript reject it)")
+
+
 def test_kalibr_yaml_uses_upper_bound_when_random_walk_is_not_resolved(tmp_path, capsys):
     # 60 s of pure white noise: no rate random walk to resolve, so K is NaN with a finite upper bound.
     rng = np.random.default_rng(11)
@@ -117,6 +121,10 @@ def test_kalibr_yaml_uses_upper_bound_when_random_walk_is_not_resolved(tmp_path,
     text = (tmp_path / "o" / "imu.yaml").read_text()
     doc = yaml.safe_load(text)
     assert doc["gyroscope_random_walk"] > 0 and "upper bound is used" in text
+    # summary.json is strict JSON (jq, JavaScript): the unresolved K is null, not a bare NaN token
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text(), parse_constant=_no_constant)
+    (k,) = summary["axes"]["gx"]["quoted"]["K"]
+    assert summary["axes"]["gx"]["si"]["K"]["value"] is k["value"] is None and k["high"] > 0
     # 6000 white samples: the ADEV at m = 1 has about 1 % standard error, so 5 % is over 4 standard errors.
     assert doc["gyroscope_noise_density"] == pytest.approx(np.deg2rad(0.01), rel=0.05)
     assert doc["accelerometer_noise_density"] == pytest.approx(0.002, rel=0.05)
@@ -174,15 +182,15 @@ def test_summary_keeps_its_schema_and_adds_versions(tmp_path, capsys):
 
     log = _write_log(tmp_path / "log.csv", n=2000)
     assert main(["analyze", str(log), "--out", str(tmp_path / "o"), "--json", "--method", "slopes"]) == 0
-    printed = json.loads(capsys.readouterr().out)
-    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
-    assert printed == summary
+    printed = json.loads(capsys.readouterr().out, parse_constant=_no_constant)
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text(), parse_constant=_no_constant)
+    assert printed == summary and None in [v["value"] for v in summary["axes"]["gx"]["si"].values()]
     # schema 1, which users' scripts read: still there under the same names
     assert {"source", "fs_hz", "n_samples", "duration_s", "method", "grid", "outputs", "axes", "notes"} <= set(summary)
     assert set(summary["axes"]["gx"]) >= {"unit", "quoted", "si", "notes"}
     assert summary["axes"]["gx"]["si"]["N"]["unit"] == "rad/s/sqrt(Hz)"
-    assert summary["schema_version"] == 4 and summary["imuavar_version"] == imuavar.__version__
-    assert summary["outputs"][-1] == "summary.json" and summary["rostopic"] is None
+    assert summary["schema_version"] == 5 and summary["imuavar_version"] == imuavar.__version__
+    assert summary["outputs"][-1] == "summary.json" and summary["rostopic"] is None and summary["unit_doubts"] == []
 
 
 def test_default_output_folder_is_named_after_the_input(tmp_path, monkeypatch, capsys):
@@ -302,11 +310,12 @@ def test_gauss_markov_flag_forces_the_term_in_or_out(tmp_path, capsys):
         assert main(["analyze", str(log), "--out", str(out), *flags]) == 0
         printed = capsys.readouterr().out
         axes = json.loads((out / "summary.json").read_text())["axes"]
-        return printed, {axis: math.isfinite(axes[axis]["si"].get("GM_sigma", {"value": math.nan})["value"])
+        return printed, {axis: axes[axis]["si"].get("GM_sigma", {"value": None})["value"] is not None
                          for axis in ("gx", "gy")}
 
     printed, fitted = run()
-    assert fitted == {"gx": False, "gy": False} and "the model holds: if the sensor has such a hump, --gauss-markov on fits it" in printed
+    hint = "the model holds: if the sensor has such a hump, --gauss-markov on fits it"
+    assert fitted == {"gx": False, "gy": False} and hint in printed
     printed, fitted = run("--gauss-markov", "off")
     assert fitted == {"gx": False, "gy": False} and "--gauss-markov on fits it" not in printed
     assert printed.count("no Gauss-Markov term, as asked for (--gauss-markov off)") == 2
@@ -392,9 +401,10 @@ def test_a_record_too_short_and_a_closed_pipe(tmp_path, capsys):
     assert (tmp_path / "p" / "summary.json").exists()
 
 
-def test_a_doubt_about_the_units_reaches_imu_yaml(tmp_path, capsys):
+def test_a_doubt_about_the_units_reaches_every_output(tmp_path, capsys):
     """An accelerometer log in g read as m/s^2, or raw counts read as units, makes every imu.yaml value wrong by
-    a constant factor: the console's warning is also the file's first lines."""
+    a constant factor: the console's warning is also the first lines of imu.yaml and noise_terms.md, in the same
+    words, marks every row of noise_terms.csv and is summary.json's unit_doubts."""
     log = _write_log(tmp_path / "log.csv")
     data = np.loadtxt(log, delimiter=",", skiprows=1)
     in_g = data.copy()
@@ -407,5 +417,11 @@ def test_a_doubt_about_the_units_reaches_imu_yaml(tmp_path, capsys):
         np.savetxt(path, rows, delimiter=",", header="time_s,ax,ay,az,gx,gy,gz", comments="", fmt=fmt)
         assert main(["analyze", str(path), "--out", str(tmp_path / f"o-{name}")]) == 0
         printed = capsys.readouterr().out
-        first = (tmp_path / f"o-{name}" / "imu.yaml").read_text().splitlines()[0]
+        out = tmp_path / f"o-{name}"
+        first = (out / "imu.yaml").read_text().splitlines()[0]
         assert first.startswith("# UNITS? ") and doubt in first and first[len("# UNITS? "):] in printed
+        assert (out / "noise_terms.md").read_text().startswith(f"{first[2:]}\n\n")
+        table = pd.read_csv(out / "noise_terms.csv", keep_default_na=False)
+        assert table["fit"].str.contains("UNITS?", regex=False).all()
+        doubts = json.loads((out / "summary.json").read_text())["unit_doubts"]
+        assert f"# UNITS? {doubts[0]}" == first

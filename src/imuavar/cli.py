@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import difflib
-import json
 import os
 import sys
 from pathlib import Path
@@ -93,7 +92,7 @@ def load_input(source: str, *, fs: float | None, columns, scale, units: dict[str
     """
     from . import data
     from .data import _cli as reader_flags
-    from .units import RATE_UNITS, rate_factor, sensor_kind
+    from .data._common import unit_factors
 
     reader_flags.check_topic(source, getattr(args, "topic", None))
     if _is_zarr(source):
@@ -121,20 +120,12 @@ def load_input(source: str, *, fs: float | None, columns, scale, units: dict[str
                                         progress=not getattr(args, "json", False) if progress is None else progress)
     if fs is not None and source in data.registry() and abs(frame.attrs["fs"] - fs) > 1e-9 * fs:
         raise CliError(f"--fs {fs} contradicts the data set's registered rate {frame.attrs['fs']} Hz")
-    stated = frame.attrs.get("stated_units", {})
-    for col in frame.columns:
-        group = sensor_kind(data.UNITS[col])
-        given = units.get(group)
-        where, unit, known = stated.get(col, (None, None, False))
-        if given is not None and known:
-            raise CliError(f"{source}: --units {group}={given}: the file already states {col}'s unit ({unit}, "
-                           f"{where}), read and converted to {data.UNITS[col]}; drop --units")
-        if unit is not None and not known and given is None:
-            known_units = ", ".join(u for u, (kind, _) in RATE_UNITS.items() if kind == group)
-            raise CliError(f"{source}: {where} states the unit {unit!r}, which is not a {group} unit imuavar knows "
-                           f"({known_units}); pass --units {group}=... to say what it is, or --scale for raw counts")
-        if given is not None:
-            frame[col] = frame[col] * rate_factor(given, data.UNITS[col])
+    try:
+        factors = unit_factors(source, frame.attrs.get("stated_units", {}), frame.columns, units)
+    except ValueError as exc:
+        raise CliError(str(exc)) from None
+    for col, factor in factors.items():
+        frame[col] = frame[col] * factor
     return frame
 
 
@@ -202,6 +193,7 @@ def _fleet_one(source: str, out: Path, options: dict):
 
 
 def analyze(args: argparse.Namespace) -> dict:
+    from . import _json
     from .report import to_markdown
 
     if len(args.files) > 1 or args.workers is not None or args.scheduler is not None:
@@ -213,7 +205,7 @@ def analyze(args: argparse.Namespace) -> dict:
     if args.json:  # stdout is the JSON; the findings still reach the console
         for finding in result.findings:
             print(f"{finding.level}: {finding}", file=sys.stderr)
-        print(json.dumps(summary, indent=2, sort_keys=True, default=float))
+        print(_json.dumps(summary, indent=2, sort_keys=True))
         return summary
     print(f"{args.file}: {result.n_samples:,} samples at {result.fs:g} Hz ({result.n_samples / result.fs:,.0f} s), "
           f"method {args.method}")
@@ -272,11 +264,9 @@ def analyze_fleet(args: argparse.Namespace) -> dict:
 def convert(args: argparse.Namespace) -> dict:
     """A log into a chunked zarr store (`imuavar.data.convert_to_zarr`), for ``imuavar analyze OUT.zarr``."""
     from ._outdir import check_creatable
-    from .data import CHANNELS, UNITS, convert_to_zarr
+    from .data import convert_to_zarr
     from .data._cli import check_topic, delimiter_of, time_options
-    from .data._common import scale_factors
     from .data._read import detect_format
-    from .units import rate_factor, sensor_kind
 
     if _is_zarr(args.log):
         raise CliError(f"{args.log} is already a zarr store (analyse it: imuavar analyze {args.log})")
@@ -287,15 +277,8 @@ def convert(args: argparse.Namespace) -> dict:
     if args.topic is not None and detect_format(args.log) != "bag":
         raise CliError(f"{args.log}: --topic chooses a bag's IMU topic; a zarr store keeps no ROS topic: pass --topic "
                        f"to imuavar analyze {args.out} for imu.yaml's rostopic")
-    scale, units = _parse_scale(args.scale), _input_units(args.units)
-    if units:  # --units folded into the per-channel factors, so the reader applies them chunk by chunk
-        try:
-            factors = scale_factors(scale, CHANNELS)
-        except ValueError as exc:
-            raise CliError(str(exc)) from None
-        scale = {c: f * (rate_factor(units[sensor_kind(UNITS[c])], UNITS[c]) if sensor_kind(UNITS[c]) in units
-                         else 1.0) for c, f in factors.items()}
-    store, info = convert_to_zarr(args.log, args.out, fs=args.fs, columns=_parse_columns(args.columns), scale=scale,
+    store, info = convert_to_zarr(args.log, args.out, fs=args.fs, columns=_parse_columns(args.columns),
+                                  scale=_parse_scale(args.scale), units=_input_units(args.units),
                                   time=time_options(args), delimiter=delimiter_of(args),
                                   decimal="," if args.decimal_comma else ".", topic=args.topic,
                                   overwrite=args.force)
