@@ -62,8 +62,7 @@ def test_auto_fit_of_an_exact_curve_reports_each_term_by_its_stated_rules():
     for name in ("Q", "R"):
         term = fit.terms[name]
         assert math.isnan(term.value) and term.low == 0.0 and math.isnan(term.tau_range[0])
-        assert term.note == ("dropped: the best non-negative fit puts it at 0; [low, high] = [0, 68 % upper "
-                             f"bound {term.high:.4g}]")
+        assert term.note == "dropped: the best non-negative fit puts it at 0; [low, high] = [0, its 68 % upper bound]"
         trial = [*names, name]
         assert _brackets_root(lambda x, name=name, trial=trial: x - _gls_se(res, trial, {**truth, name: math.sqrt(x)},
                                                                             name), term.high**2)
@@ -108,7 +107,8 @@ def test_auto_fit_terms_not_fitted_and_terms_too_small_to_read():
     assert share.max() < 0.2 and math.isnan(k.tau_range[0]) and math.isnan(k.tau_range[1])
     z = truth["K"] ** 2 / _gls_se(res, ["N", "K"], truth, "K")
     assert z < 2.0
-    assert k.note == f"contributes < 20 % of the AVAR at every tau; not resolved at 2 standard errors ({z:.2f} se)"
+    assert k.z == pytest.approx(z, rel=1e-6) and not k.resolved and fit.terms["N"].resolved
+    assert k.note == f"contributes < 20 % of the AVAR at every tau; not resolved: {z:.2f} standard errors from 0 (< 2)"
 
 
 def test_auto_fit_gauss_markov_term_by_the_likelihood_ratio_test_or_asked_for():
@@ -166,7 +166,8 @@ def test_auto_fit_gauss_markov_term_by_the_likelihood_ratio_test_or_asked_for():
     forced = fit_real(plain, None, "deg/s", terms=("N", "K"), gauss_markov=True)
     assert forced.findings == (("note", "a first-order Gauss-Markov term fitted, as asked for (--gauss-markov on)"),)
     sigma, t_c = forced.fit.terms["GM_sigma"], forced.fit.terms["GM_tau"]
-    why = "dropped: the best non-negative fit puts it at 0; [low, high] = [0, 68 % upper bound nan]"
+    why = ("dropped: the best non-negative fit puts it at 0; [low, high] = [0, no upper bound: no correlation "
+           "time to bound it at]")
     assert (sigma.unit, sigma.low, sigma.note, t_c.unit, t_c.note) == ("deg/s", 0.0, why, "s", why)
     assert all(math.isnan(v) for v in (*sigma.tau_range, *t_c.tau_range))
     assert all(math.isnan(v) for v in (sigma.value, sigma.high, t_c.value, t_c.low, t_c.high))

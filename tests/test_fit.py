@@ -485,8 +485,10 @@ def test_wls_on_the_whole_curve_drops_and_flags_terms_the_data_do_not_support():
     for name in ("Q", "K", "R"):
         t = fit.terms[name]
         assert math.isnan(t.value) and t.low == 0.0 and 0 < t.high < math.inf
+        # the bound is the row's high, in the row's unit: no number in the fit's input unit beside it
         assert t.note == ("dropped: the best non-negative fit puts it at 0 (the data do not support it); "
-                          f"[low, high] = [0, 68 % upper bound {t.high:.4g}]")
+                          "[low, high] = [0, its 68 % upper bound]")
+        assert t.resolved and t.doubt == ""  # dropped, not kept: NaN, not marked as a kept term's doubt
         assert all(math.isnan(x) for x in t.tau_range)  # a dropped term rests on no taus (Term.tau_range)
         notes.append(f"{name}: {t.note}")
     assert fit.notes == tuple(notes)
@@ -497,14 +499,18 @@ def test_wls_on_the_whole_curve_drops_and_flags_terms_the_data_do_not_support():
     assert kept.active == ("N", "B", "K") and k.value == pytest.approx(3e-6, rel=1e-6)
     assert math.isnan(k.tau_range[0]) and k.low <= k.value <= k.high
     z = (k.value**2) / math.sqrt(kept.coef_cov[2, 2])
-    assert k.note == (f"contributes < 20 % of the AVAR at every tau; not resolved at 2 standard errors (squared "
-                      f"coefficient {z:.2f} se from 0)")
+    assert k.z == pytest.approx(z, rel=1e-6) and z < 2 and not k.resolved
+    assert k.doubt == f"not resolved: {z:.2f} standard errors from 0 (< 2)"
+    assert k.note == f"contributes < 20 % of the AVAR at every tau; {k.doubt}"
     assert kept.notes == (f"K: {k.note}",)
+    assert all(kept.terms[t].resolved and kept.terms[t].z > 2 for t in ("N", "B"))
+    # the flag survives a change of unit (the console's and the files' quoted rows carry it)
+    assert k.scaled(3600.0, "u/h").z == k.z and not k.scaled(3600.0, "u/h").resolved
     dropped = fit_noise(res, tau_range=None, terms=("N", "B", "K"), min_z=3.0)
     k = dropped.terms["K"]
     assert dropped.active == ("N", "B") and math.isnan(k.value) and k.low == 0.0
     assert k.note == (f"dropped: not resolved, its squared coefficient is {z:.2f} standard errors from 0 (< min_z = "
-                      f"3); [low, high] = [0, 68 % upper bound {k.high:.4g}]")
+                      "3); [low, high] = [0, its 68 % upper bound]")
     # one term at a time, down to two terms; the last term is never dropped by min_z (fit_noise's min_z)
     res = model_curve(2**16, 100.0, 100.0, N=7e-3, K=3e-6)
     two = fit_noise(res, tau_range=None, terms=("N", "K"), min_z=1e6)
@@ -520,7 +526,7 @@ def test_min_z_drops_a_term_beside_a_gauss_markov_term_with_its_bound():
     fit = fit_noise(res, terms=("N", "K"), gauss_markov=True, tau_range=None, min_z=3.0)
     k = fit.terms["K"]
     assert fit.active == ("N", "GM") and math.isnan(k.value) and k.low == 0.0 and 0 < k.high < math.inf
-    assert k.note.startswith("dropped: not resolved") and k.note.endswith(f"68 % upper bound {k.high:.4g}]")
+    assert k.note.startswith("dropped: not resolved") and k.note.endswith("[0, its 68 % upper bound]")
 
 
 def test_wls_on_the_whole_curve_drops_an_unsupported_gauss_markov_term_with_its_time():
@@ -531,7 +537,7 @@ def test_wls_on_the_whole_curve_drops_an_unsupported_gauss_markov_term_with_its_
     assert (fit.terms["N"].unit, fit.terms["B"].unit) == ("deg/s/sqrt(Hz)", "deg/s")  # units.term_unit's examples
     assert math.isnan(sigma.value) and sigma.low == 0.0 and 0 < sigma.high < math.inf and sigma.unit == "deg/s"
     assert sigma.note == ("dropped: the best non-negative fit puts it at 0 (the data do not support it); "
-                          f"[low, high] = [0, 68 % upper bound {sigma.high:.4g}]")
+                          "[low, high] = [0, its 68 % upper bound]")
     assert all(math.isnan(x) for x in (t_c.value, t_c.low, t_c.high, *t_c.tau_range))
     assert (t_c.unit, t_c.note) == ("s", sigma.note)
     assert fit.notes == (f"GM_sigma: {sigma.note}",)

@@ -27,7 +27,8 @@ from ..model import TERMS
 from ..signatures import FilterSignature, SpectralFeatures, filter_signature, spectral_features
 from . import _window as _tau_window
 from ._curve import _edf, alpha_from_model
-from ._results import FitWindow, NoiseFit, Term, birge_factor, interval_note
+from ._results import (FitWindow, NoiseFit, Term, birge_factor, dropped_note, interval_note,
+                       unresolved_label)
 from ._wls import _RESOLVED_Z, GM_TAU_NOTE, _whitener
 
 FEATURE_SHARE = 0.01   # features whose AVAR reaches 1 % of the curve at some tau are taken out
@@ -100,7 +101,7 @@ def _final_fit(curve: _tau_window._Curve, first: int, last: int, gm: bool, unit:
                 hi = math.nan
             else:
                 hi = math.sqrt(prob.interval(trial, np.append(c, 0.0), gm_tau, k_new)[1])
-            why = f"dropped: the best non-negative fit puts it at 0; [low, high] = [0, 68 % upper bound {hi:.4g}]"
+            why = dropped_note("the best non-negative fit puts it at 0", bounded=math.isfinite(hi))
             terms.append(Term(label, math.nan, 0.0, hi, t_unit, nan_range, why))
             if name == "GM":
                 terms.append(Term("GM_tau", math.nan, math.nan, math.nan, "s", nan_range, why))
@@ -110,9 +111,10 @@ def _final_fit(curve: _tau_window._Curve, first: int, last: int, gm: bool, unit:
         rng = (float(prob.tau[big].min()), float(prob.tau[big].max())) if big.any() else nan_range
         lo2, hi2 = prob.interval(active, c, gm_tau, k)
         note = "" if big.any() else "contributes < 20 % of the AVAR at every tau"
-        if se[k] > 0 and c[k] / se[k] < 2.0:
-            note = "; ".join(x for x in (note, f"not resolved at 2 standard errors ({c[k] / se[k]:.2f} se)") if x)
-        terms.append(Term(label, math.sqrt(c[k]), math.sqrt(lo2), math.sqrt(hi2), t_unit, rng, note))
+        z = float(c[k] / se[k]) if se[k] > 0 else math.inf
+        if z < _RESOLVED_Z:
+            note = "; ".join(x for x in (note, unresolved_label(z)) if x)
+        terms.append(Term(label, math.sqrt(c[k]), math.sqrt(lo2), math.sqrt(hi2), t_unit, rng, note, z=z))
         if name == "GM":
             lo_t, hi_t = prob.gm_tau_interval(active, _whitener(state.weights_cov), gm_tau, state.chi2)
             note = GM_TAU_NOTE

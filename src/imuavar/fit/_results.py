@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterator, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Literal
 
 import numpy as np
@@ -13,6 +13,43 @@ from .. import units as _units
 from ..model import TERMS, avar_from_line_spectrum, avar_model
 
 UnitSystem = Literal["input", "si", "quoted"]
+
+#: A kept ``"wls"`` term whose squared coefficient is fewer standard errors than this from 0 is not resolved.
+RESOLVED_Z = 2.0
+
+#: The note of every slope read-off's term (method ``"slopes"``): what its 68 % interval leaves out.
+READOFF_INTERVAL_NOTE = ("its 68 % interval is the sampling error of the points read only; it omits the "
+                         "read-off's bias where two terms' slopes cross")
+
+#: What a term marked `unresolved_label` means, said once beside a table or plot of several.
+UNRESOLVED_MEANING = (f"not resolved: kept in the fit, but its squared coefficient is within {RESOLVED_Z:g} "
+                      "standard errors of 0, so the data do not tell it from 0")
+
+
+def dropped_note(why: str, bounded: bool = True) -> str:
+    """The note of a term dropped from a ``"wls"`` fit, ``why`` it was: its row's ``high`` holds the bound, in
+    the row's unit (a number here would be in the fit's input unit, beside a row in another); a Gauss-Markov
+    sigma dropped without a correlation time has none (``bounded=False``).
+
+    Examples
+    --------
+    >>> dropped_note("the best non-negative fit puts it at 0")
+    'dropped: the best non-negative fit puts it at 0; [low, high] = [0, its 68 % upper bound]'
+    """
+    bound = "its 68 % upper bound" if bounded else "no upper bound: no correlation time to bound it at"
+    return f"dropped: {why}; [low, high] = [0, {bound}]"
+
+
+def unresolved_label(z: float) -> str:
+    """The doubt on a term kept but not resolved (`Term.resolved`), as its note, its table row, its plot line
+    and imu.yaml say it: its squared coefficient is ``z`` standard errors from 0.
+
+    Examples
+    --------
+    >>> unresolved_label(1.2104)
+    'not resolved: 1.21 standard errors from 0 (< 2)'
+    """
+    return f"not resolved: {z:.2f} standard errors from 0 (< {RESOLVED_Z:g})"
 
 
 @dataclass(frozen=True)
@@ -35,6 +72,9 @@ class Term:
         makes up at least 20 % of the fitted AVAR (``"wls"``); NaNs if none.
     note : str
         Why the value is NaN, or a caveat; empty otherwise.
+    z : float
+        The squared coefficient's distance from 0 in its standard errors at the estimate (a kept ``"wls"``
+        term); NaN where no such test was made (other methods, dropped terms).
     """
 
     name: str
@@ -44,11 +84,22 @@ class Term:
     unit: str
     tau_range: tuple[float, float] = (math.nan, math.nan)
     note: str = ""
+    z: float = math.nan
+
+    @property
+    def resolved(self) -> bool:
+        """False for a term kept with a value whose squared coefficient is within `RESOLVED_Z` standard errors
+        of 0 (`unresolved_label` says it); True otherwise, also where no test was made."""
+        return not (math.isfinite(self.value) and self.z < RESOLVED_Z)
+
+    @property
+    def doubt(self) -> str:
+        """`unresolved_label` of a term that is not `resolved`, else ``""``."""
+        return "" if self.resolved else unresolved_label(self.z)
 
     def scaled(self, factor: float, unit: str) -> Term:
         """The same term with value, low and high multiplied by ``factor``, in ``unit``."""
-        return Term(self.name, self.value * factor, self.low * factor, self.high * factor, unit,
-                    self.tau_range, self.note)
+        return replace(self, value=self.value * factor, low=self.low * factor, high=self.high * factor, unit=unit)
 
 
 _NAN_RANGE = (math.nan, math.nan)

@@ -5,6 +5,8 @@ line of that fixed slope is fitted and read at tau = sqrt(3) s (Q), 1 s (N), 3 s
 curve's minimum / sqrt(2 ln 2 / pi) (IEEE Std 952-1997 Annex C; the MathWorks example). Which run of a slope
 is read is tied to the curve's minimum (`imuavar.fit._readoff`): N from the earliest -1/2 run before it (at
 short tau, never the falling side of a hump), B at the minimum (never the top of a hump), K and R after it.
+A term's 68 % interval is the sampling error of the points it is read from, not the read-off's bias where two
+terms' slopes cross; its note says so (`imuavar.fit._results.READOFF_INTERVAL_NOTE`).
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ import numpy as np
 
 from ._curve import AxisCurve
 from ._readoff import robust_slopes
-from ._results import NoiseFit, Term
+from ._results import READOFF_INTERVAL_NOTE, NoiseFit, Term
 
 
 def fit_slopes(curve: AxisCurve, names: Sequence[str], *, slope_tolerance: float = 0.125) -> NoiseFit:
@@ -29,6 +31,7 @@ def fit_slopes(curve: AxisCurve, names: Sequence[str], *, slope_tolerance: float
     # make that point the curve's "minimum".
     edf = np.minimum(curve.edf(curve.alpha()), curve.n_samples / curve.m)
     terms, slope_notes = _fit_slopes(curve.tau, curve.avar, edf, curve.unit, slope_tolerance, names)
+    terms = [replace(t, note=f"{t.note}; {READOFF_INTERVAL_NOTE}") if math.isfinite(t.value) else t for t in terms]
     terms = curve.all_terms(terms, names)
     fit = NoiseFit(method="slopes", term_list=terms, notes=curve.notes + tuple(slope_notes),
                    model_avar=np.zeros(0), chi2=math.nan, dof=0, covariance="none",

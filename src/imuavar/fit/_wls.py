@@ -28,9 +28,9 @@ from .._distributions import chi2_sf
 from ..accuracy._covariance import _STRUCTURE_TERMS, _CovarianceKernel, _kernel
 from ..model import term_basis as _basis
 from ._curve import _NAN_RANGE, AxisCurve, _alpha_from_slopes, _edf, alpha_from_model
-from ._results import NoiseFit, Term
+from ._results import RESOLVED_Z, NoiseFit, Term, dropped_note, unresolved_label
 
-_RESOLVED_Z = 2.0     # a kept term this few standard errors from 0 is flagged "not resolved"
+_RESOLVED_Z = RESOLVED_Z  # a kept term this few standard errors from 0 is flagged "not resolved"
 #: The Gauss-Markov part of the weights is evaluated at correlation times rounded to this many per decade: the
 #: covariance only weights the fit, a correlation time within 7 % (half a step) changes it by less than that,
 #: and its lag sums are then computed once per grid value instead of at every profiled correlation time
@@ -307,8 +307,8 @@ def _fit_wls(problem: _WlsProblem, unit: str | None, names: list[str], gauss_mar
         if zero and len(zero) < len(active):
             bounds = {k: math.sqrt(problem.interval(active, state.c, state.gm_tau, k)[1]) for k in zero}
             for k in sorted(zero, reverse=True):
-                dropped[active[k]] = ("dropped: the best non-negative fit puts it at 0 (the data do not support "
-                                      f"it); [low, high] = [0, 68 % upper bound {bounds[k]:.4g}]", bounds[k])
+                dropped[active[k]] = (dropped_note("the best non-negative fit puts it at 0 (the data do not "
+                                                   "support it)"), bounds[k])
                 del active[k]
             continue
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -316,9 +316,8 @@ def _fit_wls(problem: _WlsProblem, unit: str | None, names: list[str], gauss_mar
         k = int(np.argmin(z))
         if len(active) > 1 and z[k] < min_z:
             bound = math.sqrt(problem.interval(active, state.c, state.gm_tau, k)[1])
-            dropped[active[k]] = (f"dropped: not resolved, its squared coefficient is {z[k]:.2f} standard errors "
-                                  f"from 0 (< min_z = {min_z:g}); [low, high] = [0, 68 % upper bound "
-                                  f"{bound:.4g}]", bound)
+            dropped[active[k]] = (dropped_note(f"not resolved, its squared coefficient is {z[k]:.2f} standard "
+                                               f"errors from 0 (< min_z = {min_z:g})"), bound)
             del active[k]
             continue
         break
@@ -345,11 +344,10 @@ def _fit_wls(problem: _WlsProblem, unit: str | None, names: list[str], gauss_mar
         caveats = [] if big.any() else ["contributes < 20 % of the AVAR at every tau"]
         zk = c[k] / se[k] if se[k] > 0 else math.inf
         if zk < _RESOLVED_Z:
-            caveats.append(f"not resolved at {_RESOLVED_Z:g} standard errors (squared coefficient {zk:.2f} se "
-                           "from 0)")
+            caveats.append(unresolved_label(zk))
         lo2, hi2 = problem.interval(active, c, state.gm_tau, k)
         terms.append(Term(label, math.sqrt(c[k]), math.sqrt(lo2), math.sqrt(hi2), _units.term_unit(label, unit),
-                          rng, "; ".join(caveats)))
+                          rng, "; ".join(caveats), z=zk))
         if caveats:
             notes.append(f"{label}: {'; '.join(caveats)}")
         if name == "GM":
