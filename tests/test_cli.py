@@ -409,3 +409,61 @@ def test_a_doubt_about_the_units_reaches_imu_yaml(tmp_path, capsys):
         printed = capsys.readouterr().out
         first = (tmp_path / f"o-{name}" / "imu.yaml").read_text().splitlines()[0]
         assert first.startswith("# UNITS? ") and doubt in first and first[len("# UNITS? "):] in printed
+
+
+def _white_gyro(path, seed, n=6000, fs=100.0):
+    """One gyro axis of white rate noise, 0.01 deg/s/sqrt(Hz): N is its only term."""
+    rng = np.random.default_rng(seed)
+    np.savetxt(path, np.column_stack([np.arange(n) / fs, 0.01 * np.sqrt(fs) * rng.normal(size=n)]), delimiter=",",
+               header="time_s,gx", comments="", fmt="%.9g")
+    return path
+
+
+def test_a_term_not_resolved_is_marked_on_the_console_in_the_files_and_on_the_plot(tmp_path, capsys):
+    from imuavar.fit._results import UNRESOLVED_MEANING
+
+    # seed 1: besides N (30 standard errors from 0) the fit keeps Q and B at < 2 standard errors (none is in
+    # the data); they must never be printed as plain results
+    log = _white_gyro(tmp_path / "white.csv", seed=1)
+    assert main(["analyze", str(log), "--out", str(tmp_path / "o")]) == 0
+    printed = capsys.readouterr().out
+    svg = (tmp_path / "o" / "adev_gyro.svg").read_text()  # the legend's text is in the file (svg.fonttype)
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    quoted = summary["axes"]["gx"]["quoted"]
+    weak = [name for name, rows in quoted.items() if "not resolved: " in rows[0]["note"]]
+    assert sorted(weak) == ["B", "Q"]
+    rows = {line.split("|")[2].strip(): line for line in printed.splitlines() if line.startswith("| gx ")}
+    for name in weak:
+        doubt = quoted[name][0]["note"].split("; ")[-1]
+        assert doubt.startswith("not resolved: ") and doubt.endswith(" standard errors from 0 (< 2)")
+        assert rows[name].rstrip(" |").endswith(doubt)  # the console row, in its fit column
+        md = [line for line in (tmp_path / "o" / "noise_terms.md").read_text().splitlines()
+              if line.startswith(f"| gx | {name} |")]
+        assert md and all(doubt in line for line in md)
+        assert f"gx {name} alone: {doubt}".replace("<", "&lt;") in svg  # its line on the plot, labelled
+    assert "not resolved" not in rows["N"] and "gx N alone" not in svg
+    assert printed.count(f"({UNRESOLVED_MEANING})") == 1  # what the mark means, once, after the table
+    assert "terms the data do not support" not in printed  # the printed ones are not all supported
+    # seed 5: only N is kept, nothing to mark, no legend
+    assert main(["analyze", str(_white_gyro(tmp_path / "w5.csv", seed=5)), "--out", str(tmp_path / "o5")]) == 0
+    printed = capsys.readouterr().out
+    assert "not resolved" not in printed and "| fit |" not in printed
+
+
+def test_slope_read_off_intervals_say_they_omit_the_read_offs_bias(tmp_path, capsys):
+    from imuavar.fit._results import READOFF_INTERVAL_NOTE
+
+    log = _write_log(tmp_path / "log.csv")
+    assert main(["analyze", str(log), "--out", str(tmp_path / "o"), "--method", "slopes"]) == 0
+    printed = capsys.readouterr().out
+    assert printed.count(f"(--method slopes: {READOFF_INTERVAL_NOTE})") == 1  # once for the method
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    read = [rows[0] for axis in summary["axes"].values() for rows in axis["quoted"].values()
+            if math.isfinite(rows[0]["value"])]
+    assert read and all(row["note"].endswith(f"; {READOFF_INTERVAL_NOTE}") for row in read)
+    # a term not read says why, not what an interval it does not have omits
+    assert all(READOFF_INTERVAL_NOTE not in rows[0]["note"] for axis in summary["axes"].values()
+               for rows in axis["quoted"].values() if not math.isfinite(rows[0]["value"]))
+    # the default fit's intervals are not read-offs: no such line
+    assert main(["analyze", str(log), "--out", str(tmp_path / "w")]) == 0
+    assert "--method slopes" not in capsys.readouterr().out

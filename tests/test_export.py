@@ -112,3 +112,34 @@ def test_left_out_axes_are_named_with_the_axes_used():
     assert "LEFT OUT" not in plain and yaml.safe_load(plain) == yaml.safe_load(text)
     with pytest.raises(ValueError, match="left_out keys must be 'accel' or 'gyro'"):
         to_kalibr_yaml(gx, ax, 100.0, missing="upper-bound", left_out={"mag": {"mx": "dead"}})
+
+
+def _exact_fit(unit: str, **coefs):
+    """The whole-curve fit of N, B, K to the exact AVAR of ``coefs`` (2**16 samples at 100 Hz, octave grid)."""
+    from imuavar.avar import AllanResult, cluster_sizes, n_terms
+    from imuavar.model import avar_model
+
+    n, fs = 2**16, 100.0
+    m = cluster_sizes(n, "octave")
+    res = AllanResult(tau=m / fs, m=m, avar=avar_model(m / fs, fs=fs, **coefs), n_terms=n_terms(n, m, True),
+                      method="overlapping", fs=fs, n_samples=n, overlapping=True, grid="octave")
+    return fit_noise(res, unit=unit, terms=("N", "B", "K"), tau_range=None)
+
+
+def test_a_random_walk_from_a_term_not_resolved_is_named_in_imu_yaml():
+    # gx's K is kept at < 2 standard errors from 0 (an exact curve with a rate random walk far below its
+    # white noise and bias instability: tests/test_fit.py flags the same K), gy's is resolved
+    weak = _exact_fit("deg/s", N=7e-3, B=4e-3, K=3e-6)
+    strong = _exact_fit("deg/s", N=7e-3, B=4e-3, K=1e-2)
+    accel = _exact_fit("m/s^2", N=2e-3, B=1e-3, K=1e-2)
+    k = weak.terms["K"]
+    assert not k.resolved and strong.terms["K"].resolved and accel.terms["K"].resolved
+    # gyroscope_random_walk comes from gx's K when it is the larger: the file says it is not resolved
+    text = to_kalibr_yaml({"gx": weak}, accel, 100.0)
+    assert f"# gyroscope_random_walk: from gx K, {k.doubt}: the data do not tell it from 0.\n" in text
+    assert text.count("do not tell it from 0") == 1  # the resolved N's and accelerometer's lines say nothing
+    assert yaml.safe_load(text)["gyroscope_random_walk"] == pytest.approx(k.value * math.pi / 180, rel=1e-12)
+    # from gy's resolved K (the larger) it says nothing: the value written does not rest on gx's
+    both = to_kalibr_yaml({"gx": weak, "gy": strong}, accel, 100.0)
+    assert "do not tell it from 0" not in both
+    assert yaml.safe_load(both)["gyroscope_random_walk"] == pytest.approx(1e-2 * math.pi / 180, rel=1e-9)

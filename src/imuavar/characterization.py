@@ -163,16 +163,18 @@ class Characterization:
     def table(self, units: Literal["input", "si", "quoted"] = "quoted"):
         """Noise terms of every axis as one tidy DataFrame (axis first); a left-out axis has NaN rows.
 
-        The last column, ``fit``, marks the rows of a fit the model does not describe (`misfit_label`).
+        The last column, ``fit``, marks the rows of a fit the model does not describe (`misfit_label`) and of
+        a term the data do not resolve (`imuavar.fit.Term.doubt`).
         """
         import pandas as pd
 
         frames = []
         for col in self.columns:
             if col in self.fits:
-                frame = self.fits[col].to_frame(units)
-                marks = ["; ".join(x for x in (misfit_label(self.fits[col], term), self._spike_label(col)) if x)
-                         for term in frame["term"]]
+                fit = self.fits[col]
+                frame = fit.to_frame(units)
+                marks = ["; ".join(x for x in (misfit_label(fit, term), fit.terms[term].doubt,
+                                               self._spike_label(col)) if x) for term in frame["term"]]
                 frames.append(frame.assign(axis=col, fit=marks))
             elif col in self.skipped:
                 note = f"axis not analysed: {self.skipped[col]}"
@@ -553,7 +555,7 @@ def _readoff_check(col: str, fit: NoiseFit, readoff: NoiseFit, factor: float = 2
     from .fit._readoff import contradictions
 
     def resolved(f: NoiseFit) -> dict[str, float]:
-        return {t.name: t.value for t in f.term_list if t.name in TERMS and "not resolved" not in t.note}
+        return {t.name: t.value for t in f.term_list if t.name in TERMS and t.resolved}
 
     out = []
     for name in contradictions(resolved(fit), resolved(readoff), factor):

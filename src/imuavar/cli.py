@@ -219,12 +219,28 @@ def analyze(args: argparse.Namespace) -> dict:
         print(f"{finding.level}: {finding}")
     shown = ["axis", "term", "value", "low", "high", "unit", "tau_min", "tau_max"]
     table = result.table("quoted")
-    if (table["fit"] != "").any():  # rows of a fit the model does not describe are marked, never bare
+    printed = table.loc[table["value"].notna()]
+    if (printed["fit"] != "").any():  # rows of a misfit or of a term not resolved are marked, never bare
         shown.append("fit")
-    print(to_markdown(table.loc[table["value"].notna(), shown], digits=3))
-    print(f"(terms the data do not support, with their upper bounds and notes: {out / 'noise_terms.md'})")
+    print(to_markdown(printed[shown], digits=3))
+    for line in _table_legend(result, printed):
+        print(f"({line})")
+    print(f"(dropped terms, with their upper bounds, and every term's notes: {out / 'noise_terms.md'})")
     print(f"wrote {', '.join(summary['outputs'])} into {out}/")
     return summary
+
+
+def _table_legend(result, printed) -> list[str]:
+    """What the console table's marks mean, once each: a term not resolved (`imuavar.fit.Term.resolved`) and
+    the slope read-off's intervals (``--method slopes``), whose every term says it in noise_terms.md."""
+    from .fit._results import READOFF_INTERVAL_NOTE, UNRESOLVED_MEANING
+
+    lines = []
+    if any(not result.fits[axis].terms[term].resolved for axis, term in zip(printed["axis"], printed["term"])):
+        lines.append(UNRESOLVED_MEANING)
+    if any(fit.method == "slopes" for fit in result.fits.values()):
+        lines.append(f"--method slopes: {READOFF_INTERVAL_NOTE}")
+    return lines
 
 
 def analyze_fleet(args: argparse.Namespace) -> dict:

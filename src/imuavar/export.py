@@ -15,7 +15,15 @@ if TYPE_CHECKING:
 __all__ = ["PLACEHOLDER_TOPIC", "nominal_rate", "to_kalibr_yaml"]
 
 
-def _kalibr_values(fits, kind: str, role: str, missing: str) -> tuple[float, float, list[str], list[str]]:
+#: imu.yaml's key for the N and the K of each sensor kind.
+_KEYS = {("gyro", "N"): "gyroscope_noise_density", ("gyro", "K"): "gyroscope_random_walk",
+         ("accel", "N"): "accelerometer_noise_density", ("accel", "K"): "accelerometer_random_walk"}
+
+
+def _kalibr_values(fits, kind: str, role: str, missing: str
+                   ) -> tuple[float, float, list[str], list[str], list[str]]:
+    """The largest N and K of ``fits`` in SI, the axes' terms replaced by their upper bound, the misfits, and
+    the values written that come from a term not resolved (`imuavar.fit.Term.resolved`), each naming its key."""
     from .fit import NoiseFit
 
     if isinstance(fits, NoiseFit):
@@ -27,7 +35,9 @@ def _kalibr_values(fits, kind: str, role: str, missing: str) -> tuple[float, flo
                     for i, f in enumerate(fits)]
     if not labelled:
         raise ValueError(f"{role} is empty")
-    n_vals, k_vals, bounded, misfits = [], [], [], []
+    n_vals: list[tuple[float, str, object]] = []
+    k_vals: list[tuple[float, str, object]] = []
+    bounded, misfits = [], []
     for label, f in labelled:
         if not isinstance(f, NoiseFit):
             raise TypeError(f"{role} must hold NoiseFit objects (from imuavar.fit_noise), got "
@@ -46,12 +56,17 @@ def _kalibr_values(fits, kind: str, role: str, missing: str) -> tuple[float, flo
                 else:
                     raise ValueError(f"{label}: {name} is {value} ({term.note or 'not positive'}); "
                                      "Kalibr needs a positive noise density (N) and random walk (K)")
-            store.append(_units.to_si(name, value, f.unit)[0])
+            store.append((_units.to_si(name, value, f.unit)[0], label, term))
         if f.window is not None and f.window.misfit:
             misfits.append(f"{label}: the noise model does not describe its curve (chi2 p = {f.window.p_value:.1g}"
                            + (", outside the data's band: not a result" if f.window.outside_band else
                               f", intervals {f.window.intervals}") + ")")
-    return max(n_vals), max(k_vals), bounded, misfits
+    unresolved = []
+    for name, store in (("N", n_vals), ("K", k_vals)):
+        _, label, term = max(store, key=lambda v: v[0])
+        if term.doubt:
+            unresolved.append(f"{_KEYS[kind, name]}: from {label} {name}, {term.doubt}")
+    return max(v[0] for v in n_vals), max(v[0] for v in k_vals), bounded, misfits, unresolved
 
 
 def to_kalibr_yaml(gyro_fit: NoiseFit | Iterable[NoiseFit], accel_fit: NoiseFit | Iterable[NoiseFit],
@@ -85,7 +100,8 @@ def to_kalibr_yaml(gyro_fit: NoiseFit | Iterable[NoiseFit], accel_fit: NoiseFit 
         What to do when N or K was not resolved (NaN, e.g. no rate random walk in a short record):
         raise ValueError, or write the term's 68 % upper bound (conservative for a Kalibr noise model) and
         say so in a comment of the file. An axis whose fit is a misfit (`imuavar.fit.FitWindow.misfit`) is
-        named in a ``# MISFIT`` comment.
+        named in a ``# MISFIT`` comment, and a value written from a term kept but not resolved
+        (`imuavar.fit.Term.resolved`) in a comment naming its key.
     left_out : mapping, optional
         Axes not analysed, by sensor: ``{"gyro": {"gy": reason}}`` (``"gyro"`` or ``"accel"``). Each is named
         in a ``# LEFT OUT`` comment with its reason and the axes the sensor's values come from instead.
@@ -115,8 +131,8 @@ def to_kalibr_yaml(gyro_fit: NoiseFit | Iterable[NoiseFit], accel_fit: NoiseFit 
         raise ValueError(f"missing must be 'error' or 'upper-bound', got {missing!r}")
     if rostopic is not None and (not isinstance(rostopic, str) or not rostopic.strip()):
         raise ValueError(f"rostopic must be a non-empty ROS topic name such as '/imu/data', got {rostopic!r}")
-    g_n, g_k, g_bounded, g_misfits = _kalibr_values(gyro_fit, "gyro", "gyro_fit", missing)
-    a_n, a_k, a_bounded, a_misfits = _kalibr_values(accel_fit, "accel", "accel_fit", missing)
+    g_n, g_k, g_bounded, g_misfits, g_unresolved = _kalibr_values(gyro_fit, "gyro", "gyro_fit", missing)
+    a_n, a_k, a_bounded, a_misfits, a_unresolved = _kalibr_values(accel_fit, "accel", "accel_fit", missing)
     doc = {"accelerometer_noise_density": a_n, "accelerometer_random_walk": a_k,
            "gyroscope_noise_density": g_n, "gyroscope_random_walk": g_k,
            "rostopic": PLACEHOLDER_TOPIC if rostopic is None else rostopic.strip(), "update_rate": rate}
@@ -128,6 +144,8 @@ def to_kalibr_yaml(gyro_fit: NoiseFit | Iterable[NoiseFit], accel_fit: NoiseFit 
     header += _left_out_comments(left_out or {}, {"accel": accel_fit, "gyro": gyro_fit})
     for item in a_bounded + g_bounded:
         header += f"# {item}: not resolved by the data; its 68 % upper bound is used.\n"
+    for item in a_unresolved + g_unresolved:
+        header += f"# {item}: the data do not tell it from 0.\n"
     if rostopic is None:
         header += (f"# rostopic: {PLACEHOLDER_TOPIC} is a placeholder (the input named no ROS topic); set it to "
                    "your IMU's topic (imuavar analyze --topic).\n")
@@ -205,4 +223,5 @@ def _log_kalibr_yaml(fits: Mapping[str, NoiseFit], unit_of: Mapping[str, str], f
                               missing="upper-bound", left_out=left_out)
     except ValueError as exc:
         return None, [f"imu.yaml not written: {exc}"]
-    return text, [line[2:] for line in text.splitlines() if "upper bound is used" in line or "is a placeholder" in line]
+    return text, [line[2:] for line in text.splitlines()
+                  if "upper bound is used" in line or "is a placeholder" in line or "do not tell it from 0" in line]

@@ -285,7 +285,9 @@ def plot_adev_fit(results: dict, fits: dict, *, bands: dict | None = None, unit:
         `imuavar.fit_noise` of each result, same keys. A fit with a `imuavar.fit.FitWindow` is drawn over the
         tau range it fitted (shaded), as fitted (filter term and spectral lines included), dashed and labelled
         "MISFIT, intervals x<Birge ratio>" where they were widened by the Birge ratio (the chi-squared test
-        fails), else "MISFIT, not a result" (the model leaves the data's band: intervals withheld).
+        fails), else "MISFIT, not a result" (the model leaves the data's band: intervals withheld). A term
+        the data do not resolve (`imuavar.fit.Term.resolved`) is drawn alone dash-dotted, labelled with its
+        `imuavar.fit.Term.doubt`; the others dotted.
     bands : dict of str -> (low, high), optional
         ADEV confidence bounds per axis (e.g. from `imuavar.confidence_intervals`).
     unit : str
@@ -314,8 +316,10 @@ def plot_adev_fit(results: dict, fits: dict, *, bands: dict | None = None, unit:
             ax.loglog(fit.tau, np.sqrt(model), "--" if window.misfit else "-", color=color, lw=1.2, label=label)
             ax.axvspan(window.tau_min, window.tau_max, color=color, alpha=0.06, lw=0,
                        label=f"{name} tau range fitted")
-        for alone in fit.predict_terms(tau).values():  # the model the fit used, term by term
-            ax.loglog(tau, np.sqrt(alone), ":", color=color, lw=0.8)
+        for term, alone in fit.predict_terms(tau).items():  # the model the fit used, term by term
+            doubt = fit.terms[term].doubt  # a term the data do not resolve is drawn and labelled as such
+            ax.loglog(tau, np.sqrt(alone), "-." if doubt else ":", color=color, lw=0.8,
+                      label=f"{name} {term} alone: {doubt}" if doubt else None)
     lowest = min(float(np.nanmin(r.adev[r.adev > 0])) for r in results.values() if np.any(r.adev > 0))
     ax.set_ylim(bottom=lowest / 20)  # term lines far below the data only clutter the plot
     ax.set_xlabel("averaging time τ (s)")
@@ -323,7 +327,7 @@ def plot_adev_fit(results: dict, fits: dict, *, bands: dict | None = None, unit:
     ax.grid(True, which="both", lw=0.3, alpha=0.5)
     ax.legend(fontsize=7, ncol=2)
     ax.set_title("measured (points, 68 % band), fitted model (line over the shaded tau range fitted; dashed: "
-                 "misfit), fitted terms alone (dotted)", fontsize=8)
+                 "misfit), fitted terms alone (dotted; dash-dot: not resolved)", fontsize=8)
     return fig
 
 
