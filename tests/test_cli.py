@@ -456,7 +456,7 @@ def test_slope_read_off_intervals_say_they_omit_the_read_offs_bias(tmp_path, cap
     log = _write_log(tmp_path / "log.csv")
     assert main(["analyze", str(log), "--out", str(tmp_path / "o"), "--method", "slopes"]) == 0
     printed = capsys.readouterr().out
-    assert printed.count(f"(--method slopes: {READOFF_INTERVAL_NOTE})") == 1  # once for the method
+    assert printed.count(f"(--method slopes, every term read: {READOFF_INTERVAL_NOTE})") == 1  # once, for the method
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
     read = [rows[0] for axis in summary["axes"].values() for rows in axis["quoted"].values()
             if math.isfinite(rows[0]["value"])]

@@ -225,7 +225,8 @@ def analyze(args: argparse.Namespace) -> dict:
     print(to_markdown(printed[shown], digits=3))
     for line in _table_legend(result, printed):
         print(f"({line})")
-    print(f"(dropped terms, with their upper bounds, and every term's notes: {out / 'noise_terms.md'})")
+    print(f"(the terms not shown, with why and their upper bounds where fitted, and every term's notes: "
+          f"{out / 'noise_terms.md'})")
     print(f"wrote {', '.join(summary['outputs'])} into {out}/")
     return summary
 
@@ -239,7 +240,7 @@ def _table_legend(result, printed) -> list[str]:
     if any(not result.fits[axis].terms[term].resolved for axis, term in zip(printed["axis"], printed["term"])):
         lines.append(UNRESOLVED_MEANING)
     if any(fit.method == "slopes" for fit in result.fits.values()):
-        lines.append(f"--method slopes: {READOFF_INTERVAL_NOTE}")
+        lines.append(f"--method slopes, every term read: {READOFF_INTERVAL_NOTE}")
     return lines
 
 
