@@ -27,8 +27,7 @@ from ..model import TERMS
 from ..signatures import FilterSignature, SpectralFeatures, filter_signature, spectral_features
 from . import _window as _tau_window
 from ._curve import _edf, alpha_from_model
-from ._results import (FitWindow, NoiseFit, Term, birge_factor, dropped_note, interval_note,
-                       unresolved_label)
+from ._results import FitWindow, NoiseFit, Term, birge_factor, dropped_note, interval_note, unresolved_label
 from ._wls import _RESOLVED_Z, GM_TAU_NOTE, _whitener
 
 FEATURE_SHARE = 0.01   # features whose AVAR reaches 1 % of the curve at some tau are taken out
