@@ -169,8 +169,9 @@ class Characterization:
     def table(self, units: Literal["input", "si", "quoted"] = "quoted"):
         """Noise terms of every axis as one tidy DataFrame (axis first); a left-out axis has NaN rows.
 
-        The last column, ``fit``, marks the rows of a fit the model does not describe (`misfit_label`), of an
-        axis with spikes, and every row when the data's units are in doubt (`unit_doubts`).
+        The last column, ``fit``, marks the rows of a fit the model does not describe (`misfit_label`), of a
+        term the data do not resolve (`imuavar.fit.Term.doubt`), of an axis with spikes, and every row when the
+        data's units are in doubt (`unit_doubts`).
         """
         import pandas as pd
 
@@ -178,9 +179,10 @@ class Characterization:
         units_mark = "UNITS? (see noise_terms.md)" if self.unit_doubts else ""
         for col in self.columns:
             if col in self.fits:
-                frame = self.fits[col].to_frame(units)
-                marks = ["; ".join(x for x in (misfit_label(self.fits[col], term), self._spike_label(col), units_mark)
-                                   if x) for term in frame["term"]]
+                fit = self.fits[col]
+                frame = fit.to_frame(units)
+                marks = ["; ".join(x for x in (misfit_label(fit, term), fit.terms[term].doubt, self._spike_label(col),
+                                               units_mark) if x) for term in frame["term"]]
                 frames.append(frame.assign(axis=col, fit=marks))
             elif col in self.skipped:
                 note = f"axis not analysed: {self.skipped[col]}"
@@ -555,7 +557,7 @@ def _readoff_check(col: str, fit: NoiseFit, readoff: NoiseFit, factor: float = 2
     from .fit._readoff import contradictions
 
     def resolved(f: NoiseFit) -> dict[str, float]:
-        return {t.name: t.value for t in f.term_list if t.name in TERMS and "not resolved" not in t.note}
+        return {t.name: t.value for t in f.term_list if t.name in TERMS and t.resolved}
 
     out = []
     for name in contradictions(resolved(fit), resolved(readoff), factor):
