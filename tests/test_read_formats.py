@@ -89,6 +89,43 @@ def test_hdf5_datasets_in_a_group(samples, tmp_path):
     assert df.attrs["fs_source"] == "HDF5 attribute 'sample_rate'"
 
 
+def test_hdf5_units_attribute_is_a_stated_unit(samples, tmp_path, capsys):
+    """Bad input: a dataset's ``units`` attribute (where HDF5 states a unit) was ignored, rad/s read as deg/s,
+    57x low, with no word. It is read as a column name's unit is: converted, --units refused on top, an unknown
+    unit refused unless --units says what it is."""
+    import h5py
+
+    from imuavar.cli import main
+
+    t, acc, gyro = samples
+
+    def write(name, gyro_unit, accel_unit=b"m/s^2"):
+        with h5py.File(tmp_path / name, "w") as f:
+            g = f.create_group("imu")
+            g["time"], g["accel"], g["gyro"] = t, acc / 9.80665, np.deg2rad(gyro)
+            g["gyro"].attrs["units"] = gyro_unit
+            g["accel"].attrs["Unit"] = np.bytes_(accel_unit)  # fixed-length bytes, any case of the name
+        return str(tmp_path / name)
+
+    df = read(write("rad.h5", "rad/s", b"g"))
+    np.testing.assert_allclose(df[["gx", "gy", "gz"]].to_numpy(), gyro, rtol=1e-12)
+    np.testing.assert_allclose(df[["ax", "ay", "az"]].to_numpy(), acc, rtol=1e-12)
+    assert df.attrs["stated_units"]["gy"] == ["HDF5 dataset 'gyro' attribute 'units'", "rad/s", True]
+    assert df.attrs["stated_units"]["az"] == ["HDF5 dataset 'accel' attribute 'Unit'", "g", True]
+    assert any("unit attributes converted" in w and "gz (rad/s" in w for w in df.attrs["warnings"])
+    unknown = read(write("odd.h5", "deg/sec"))
+    assert unknown.attrs["stated_units"]["gx"] == ["HDF5 dataset 'gyro' attribute 'units'", "deg/sec", False]
+
+    def error(*args):
+        assert main(["analyze", *args, "--out", str(tmp_path / "o"), "--force"]) == 1
+        return capsys.readouterr().err
+
+    assert ("the file already states gx's unit (rad/s, HDF5 dataset 'gyro' attribute 'units'), read and converted "
+            "to deg/s; drop --units") in error(str(tmp_path / "rad.h5"), "--units", "gyro=rad/s")
+    assert ("HDF5 dataset 'gyro' attribute 'units' states the unit 'deg/sec', which is not a gyro unit imuavar "
+            "knows") in error(str(tmp_path / "odd.h5"))
+
+
 def test_hdf5_compound_dataset(samples, tmp_path):
     import h5py
 

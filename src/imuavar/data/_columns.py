@@ -96,12 +96,16 @@ def channel_of(name: str) -> tuple[str, float] | None:
 def _bracket_unit(name: str) -> str | None:
     """The unit in brackets in a column name (``Gyro X (rad/s)``, ``AccZ [g]``), spelled as `RATE_UNITS` does."""
     m = re.search(r"[\[(]\s*([^\])]+?)\s*[\])]", name)
-    if not m:
-        return None
-    return {"dps": "deg/s", "°/s": "deg/s", "m/s2": "m/s^2", "m/s²": "m/s^2", "m/s/s": "m/s^2"}.get(m[1], m[1])
+    return None if not m else spelled_unit(m[1])
 
 
-def _known(unit: str | None, kind: str) -> bool:
+def spelled_unit(text: str) -> str:
+    """A stated unit (lower case) spelled as `RATE_UNITS` does: ``dps`` -> ``deg/s``, ``m/s2`` -> ``m/s^2``."""
+    return {"dps": "deg/s", "°/s": "deg/s", "m/s2": "m/s^2", "m/s²": "m/s^2", "m/s/s": "m/s^2"}.get(text, text)
+
+
+def is_known_unit(unit: str | None, kind: str) -> bool:
+    """Whether ``unit`` (`spelled_unit`) is a `RATE_UNITS` unit of sensor ``kind`` (``"a"`` or ``"g"``)."""
     from ..units import RATE_UNITS
 
     return unit in RATE_UNITS and RATE_UNITS[unit][0] == ("accel" if kind == "a" else "gyro")
@@ -110,10 +114,14 @@ def _known(unit: str | None, kind: str) -> bool:
 def _unit_factor(name: str, kind: str) -> float:
     """Factor to deg/s or m/s^2 from a unit in brackets in the name (``Gyro X (rad/s)``, ``AccZ [g]``); else 1
     (an unknown unit is the caller's to report: `Selection.stated`)."""
+    return stated_factor(_bracket_unit(name), kind)
+
+
+def stated_factor(unit: str | None, kind: str) -> float:
+    """Factor from a stated unit (`spelled_unit`) to m/s^2 (``kind`` ``"a"``) or deg/s (``"g"``); 1 if unknown."""
     from ..units import RATE_UNITS
 
-    unit = _bracket_unit(name)
-    if not _known(unit, kind):
+    if not is_known_unit(unit, kind):
         return 1.0
     return RATE_UNITS[unit][1] / RATE_UNITS["m/s^2" if kind == "a" else "deg/s"][1]
 
@@ -125,7 +133,7 @@ def stated_unit(name: str, out: str) -> tuple[str, bool] | None:
     if re.fullmatch(r"field\.(linear_acceleration|angular_velocity)\.[xyz]", low):
         return REP103[out[0]], True
     unit = _bracket_unit(low)
-    return None if unit is None else (unit, _known(unit, out[0]))
+    return None if unit is None else (unit, is_known_unit(unit, out[0]))
 
 
 def is_time_name(name: str) -> bool:

@@ -5,7 +5,9 @@ a table's columns (Parquet, a structured array or a compound HDF5 dataset), or t
 (HDF5 datasets, MATLAB variables, ``.npz`` arrays) where a 1-D variable is a column and an ``(n, 3)`` one
 named like ``acc``/``accel``/``gyro`` gives ``ax ay az``/``gx gy gz``; an unnamed ``(n, k)`` array takes its
 names from ``--columns``. A variable or attribute ``fs`` (``Fs``, ``sample_rate``, ``rate``) is the stated
-rate. Parquet is read row group by row group into float64 columns.
+rate. An HDF5 dataset's ``units`` (or ``unit``) attribute states its columns' unit, as a bracketed unit in a
+CSV column name does (converted to m/s^2 and deg/s; ``--units`` then refused; a unit imuavar does not know refused
+unless ``--units`` says what it is). Parquet is read row group by row group into float64 columns.
 """
 
 from __future__ import annotations
@@ -32,12 +34,14 @@ _GROUPS = {"a": ("acc", "accel", "accelerometer", "acceleration", "a", "linear_a
 
 def _table(source: str, names: list[str], column: Callable[[str], np.ndarray], *, fs, columns, scale,
            time: TimeOptions, stated_fs: tuple[float, str] | None, attrs: dict[str, Any],
-           numeric: Mapping[str, bool] | None = None) -> pd.DataFrame:
+           numeric: Mapping[str, bool] | None = None,
+           column_units: Mapping[str, tuple[str, str]] | None = None) -> pd.DataFrame:
     sel = _columns.select(names, columns, time.column, ignore_time=time.ignore, base=time.base, numeric=numeric,
                           source=source)
     factors = scale_factors(scale, tuple(out for _, out, _ in sel.channels))
+    channels, stated, notes = _attribute_units(source, sel, column_units or {})
     values = {}
-    for name, out, unit_factor in sel.channels:
+    for name, out, unit_factor in channels:
         col = np.array(column(name), dtype=np.float64)  # our own copy: scaled in place
         if col.ndim != 1:
             raise ValueError(f"{source}: column {name!r} has shape {col.shape}, not one value per sample")
@@ -63,9 +67,40 @@ def _table(source: str, names: list[str], column: Callable[[str], np.ndarray], *
         stamps = parts[0] if len(parts) == 1 else parts[0].astype(np.int64) * 1_000_000_000 + parts[1].astype(
             np.int64)
     attrs = {"name": Path(source).stem, "sensor": "unknown", "licence": "not stated (user data)", "scale": factors,
-             "stated_units": sel.stated_attrs(), **attrs}
+             "stated_units": stated, **attrs}
     return assemble(source, values, stamps, time_name=sel.time_name, time=time, fs=fs, stated_fs=stated_fs,
-                    scaled=scale is not None, attrs=attrs, warnings=list(sel.notes), known_unit=known_unit)
+                    scaled=scale is not None, attrs=attrs, warnings=notes, known_unit=known_unit)
+
+
+def _attribute_units(source: str, sel: _columns.Selection, column_units: Mapping[str, tuple[str, str]]
+                     ) -> tuple[list[tuple[str, str, float]], dict[str, list], list[str]]:
+    """The selection's channels with the units a file's attributes state (file column -> (where, unit)) applied.
+
+    Returns the channels as (file column, output, unit factor), ``attrs["stated_units"]`` (`Selection.stated_attrs`
+    plus the attributes') and the reader's notes (the selection's plus the conversions and unknown units).
+    """
+    channels, stated, notes = [], sel.stated_attrs(), list(sel.notes)
+    converted, unknown = [], []
+    for name, out, factor in sel.channels:
+        if name in column_units:
+            where, text = column_units[name]
+            unit = _columns.spelled_unit(text.strip().lower())
+            if out in stated and stated[out][1] != unit:
+                raise ValueError(f"{source}: {stated[out][0]} states the unit {stated[out][1]!r} and {where} "
+                                 f"{unit!r}; which is it?")
+            known, factor = _columns.is_known_unit(unit, out[0]), _columns.stated_factor(unit, out[0])
+            stated[out] = [where, unit, known]
+            if not known:
+                unknown.append(f"{name} ({unit!r}, {where})")
+            elif factor != 1.0:
+                converted.append(f"{out} ({unit}, {where}, x {factor:.6g})")
+        channels.append((name, out, factor))
+    if converted:
+        notes.append(f"units from the file's unit attributes converted to m/s^2 and deg/s: {', '.join(converted)}")
+    if unknown:
+        notes.append(f"unit(s) in the file's unit attributes not known, read as m/s^2 and deg/s: "
+                     f"{', '.join(unknown)}")
+    return channels, stated, notes
 
 
 def _time_values(values: Any) -> np.ndarray:
@@ -128,18 +163,19 @@ def read_parquet(path: str | os.PathLike[str], *, fs=None, columns=None, scale=N
 
 
 def _variables_to_columns(source: str, variables: Mapping[str, np.ndarray], columns) -> tuple[
-        dict[str, np.ndarray], Sequence[str] | Mapping[str, str] | None]:
-    """Flatten file variables into named 1-D columns (see the module docstring)."""
+        dict[str, np.ndarray], Sequence[str] | Mapping[str, str] | None, dict[str, str]]:
+    """Flatten file variables into named 1-D columns (see the module docstring); with each column's variable."""
     out: dict[str, np.ndarray] = {}
+    origin: dict[str, str] = {}
     for name, value in variables.items():
         arr = np.asarray(value)
+        before = set(out)
         if arr.dtype.names:  # a structured array or compound dataset: its fields are columns
             for field in arr.dtype.names:
                 out[field] = np.ravel(arr[field])
+        elif not (np.issubdtype(arr.dtype, np.number) or np.issubdtype(arr.dtype, np.datetime64)) or arr.size < 2:
             continue
-        if not (np.issubdtype(arr.dtype, np.number) or np.issubdtype(arr.dtype, np.datetime64)) or arr.size < 2:
-            continue
-        if arr.ndim == 1 or (arr.ndim == 2 and 1 in arr.shape):
+        elif arr.ndim == 1 or (arr.ndim == 2 and 1 in arr.shape):
             out[name] = np.ravel(arr)
         elif arr.ndim == 2:
             matrix = arr if arr.shape[0] >= arr.shape[1] else arr.T  # samples along the longer side
@@ -154,20 +190,25 @@ def _variables_to_columns(source: str, variables: Mapping[str, np.ndarray], colu
             else:
                 raise ValueError(f"{source}: variable {name!r} is a {matrix.shape[0]} x {matrix.shape[1]} matrix "
                                  f"without column names; pass --columns with its {matrix.shape[1]} names in order")
+        origin.update({col: name for col in out if col not in before})
     if not out:
         raise ValueError(f"{source}: no numeric variable with one value per sample (variables: "
                          f"{sorted(variables)})")
     lengths = [len(v) for v in out.values()]
     n = max(set(lengths), key=lengths.count)
-    return {k: v for k, v in out.items() if len(v) == n}, columns
+    return {k: v for k, v in out.items() if len(v) == n}, columns, origin
 
 
 def _from_variables(source: str, variables: Mapping[str, Any], kind: str, *, fs, columns, scale,
-                    time: TimeOptions, stated: tuple[float, str] | None = None) -> pd.DataFrame:
+                    time: TimeOptions, stated: tuple[float, str] | None = None,
+                    units: Mapping[str, tuple[str, str]] | None = None) -> pd.DataFrame:
+    """`_table` of a file's variables; ``units``: variable -> (where, the unit its attribute states)."""
     stated = stated or _stated({k: v for k, v in variables.items() if np.size(v) == 1}, f"{kind} variable")
-    table, columns = _variables_to_columns(source, {k: v for k, v in variables.items() if np.size(v) > 1}, columns)
+    table, columns, origin = _variables_to_columns(source, {k: v for k, v in variables.items() if np.size(v) > 1},
+                                                   columns)
+    column_units = {col: units[var] for col, var in origin.items() if units and var in units}
     return _table(source, list(table), table.__getitem__, fs=fs, columns=columns, scale=scale, time=time,
-                  stated_fs=stated, attrs={"format": kind})
+                  stated_fs=stated, attrs={"format": kind}, column_units=column_units)
 
 
 def read_hdf5(path: str | os.PathLike[str], *, fs=None, columns=None, scale=None,
@@ -190,8 +231,22 @@ def read_hdf5(path: str | os.PathLike[str], *, fs=None, columns=None, scale=None
                                  f"reads the datasets of one group")
             group = subgroups[0]
         variables = {name: ds[()] for name, ds in group.items() if isinstance(ds, h5py.Dataset)}
+        units = {name: unit for name, ds in group.items() if isinstance(ds, h5py.Dataset)
+                 for unit in [_unit_attribute(name, ds.attrs)] if unit is not None}
         stated = _stated(dict(group.attrs), "HDF5 attribute") or _stated(dict(fh.attrs), "HDF5 attribute")
-    return _from_variables(source, variables, "hdf5", fs=fs, columns=columns, scale=scale, time=time, stated=stated)
+    return _from_variables(source, variables, "hdf5", fs=fs, columns=columns, scale=scale, time=time, stated=stated,
+                           units=units)
+
+
+def _unit_attribute(name: str, attrs: Mapping[str, Any]) -> tuple[str, str] | None:
+    """(where, unit) from an HDF5 dataset's ``units`` or ``unit`` attribute (any case), or None."""
+    for key, value in attrs.items():
+        if str(key).strip().lower() in ("units", "unit"):
+            value = np.ravel(np.asarray(value))[0] if np.size(value) == 1 else value
+            text = value.decode("utf-8", "replace") if isinstance(value, bytes) else value
+            if isinstance(text, str) and text.strip():
+                return f"HDF5 dataset {name!r} attribute {key!r}", text
+    return None
 
 
 def read_mat(path: str | os.PathLike[str], *, fs=None, columns=None, scale=None,
