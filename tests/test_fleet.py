@@ -120,3 +120,49 @@ def test_a_misfit_unit_is_counted_not_pooled():
     assert (row["n_units"], row["n_misfit"], row["median"], row["max"]) == (2, 1, 2.0, 3.0)
     only_misfit = Fleet((unit("c", 50.0, "MISFIT: intervals withheld"),)).spread().iloc[0]
     assert only_misfit["n_units"] == 0 and only_misfit["n_misfit"] == 1 and np.isnan(only_misfit["median"])
+
+
+def test_a_unit_doubt_reaches_the_fleet_outputs(tmp_path):
+    """Bad input: a unit in g read as m/s^2 (its folder and the console say so) left no trace in fleet_terms,
+    fleet_spread or fleet_summary.json, and was pooled into the spread 9.8x off. Its doubt is now in each of them
+    and it is left out of the spread, counted in n_unit_doubt."""
+    import functools
+
+    from imuavar.cli import _fleet_one, _options, build_parser
+    from imuavar.fleet import Fleet, _unit
+
+    good = write_log(tmp_path / "good.csv", seed=1)
+    rows = np.loadtxt(good, delimiter=",", skiprows=1)
+    rows[:, 1:4] /= 9.80665  # the accelerometers in g, read as m/s^2
+    in_g = tmp_path / "in_g.csv"
+    np.savetxt(in_g, rows, delimiter=",", header="time_s,ax,ay,az,gx,gy,gz", comments="", fmt="%.9g")
+    one = functools.partial(_fleet_one, options=_options(build_parser().parse_args(["analyze", "x.csv", *FAST])))
+    units = [_unit(one, str(path), path.stem, str(tmp_path / "out" / path.stem)) for path in (good, in_g)]
+    assert not units[0].unit_doubts and len(units[1].unit_doubts) == 1 and "g" in units[1].unit_doubts[0]
+    fleet = Fleet(tuple(units))
+    terms = fleet.table()
+    assert set(terms.loc[terms["unit_name"] == "in_g", "doubt"]) == {"UNITS?"}
+    assert set(terms.loc[terms["unit_name"] == "good", "doubt"]) == {""}
+    spread = fleet.spread()
+    n_ax = spread[(spread["axis"] == "ax") & (spread["term"] == "N")].iloc[0]
+    good_ax = terms[(terms["unit_name"] == "good") & (terms["axis"] == "ax") & (terms["term"] == "N")
+                    & (terms["unit"] == n_ax["unit"])]["value"].iloc[0]
+    assert (n_ax["n_units"], n_ax["n_unit_doubt"], n_ax["median"]) == (1, 1, good_ax)
+    fleet.write(tmp_path / "fleet")
+    summary = json.loads((tmp_path / "fleet" / "fleet_summary.json").read_text())
+    assert summary["doubts"]["in_g"]["unit_doubts"] == list(units[1].unit_doubts)
+    assert summary["doubts"]["good"]["unit_doubts"] == []
+    assert any(units[1].unit_doubts[0] in w for w in summary["doubts"]["in_g"]["warnings"])
+    md = (tmp_path / "fleet" / "fleet_spread.md").read_text()
+    assert "in_g: left out of the spread (n_unit_doubt): UNITS?" in md and "good:" not in md
+    assert "UNITS?" in (tmp_path / "fleet" / "fleet_terms.csv").read_text()
+
+
+def test_misfit_axes_are_named():
+    from imuavar.fleet import Fleet, UnitResult
+
+    table = pd.DataFrame([{"axis": a, "term": "N", "value": 1.0, "unit": "deg/sqrt(h)", "fit": f}
+                          for a, f in (("gx", ""), ("gy", "MISFIT: intervals withheld"))])
+    fleet = Fleet((UnitResult(source="a.csv", name="a", table=table),))
+    assert fleet.summary()["doubts"]["a"]["misfit_axes"] == ["gy"]
+    assert fleet.doubt_lines() == ["a: misfit on gy, left out of those axes' spread (n_misfit)"]

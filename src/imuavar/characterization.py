@@ -118,6 +118,8 @@ class Characterization:
     spikes : mapping of str to mapping
         Axes with spike samples: ``count``, ``index`` (the first 100 sample indices), ``excluded``
         (`imuavar.checks.check_column`).
+    unit_doubts : tuple of str
+        The findings that doubt the input's unit (raw counts, accelerometers that look like g), also in `findings`.
     deviations, deviation_bands : mapping of str to DeviationResult and ConfidenceIntervals
         For ``"ohdev"`` or ``"mdev"``: that deviation of each analysed axis and its 68 % band (empty for
         ``"oadev"``).
@@ -141,6 +143,7 @@ class Characterization:
     deviations: Mapping[str, DeviationResult] = field(default_factory=dict, repr=False)
     deviation_bands: Mapping[str, ConfidenceIntervals] = field(default_factory=dict, repr=False)
     spikes: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+    unit_doubts: tuple[str, ...] = ()
 
     @property
     def warnings(self) -> tuple[Finding, ...]:
@@ -516,7 +519,7 @@ def characterize(data, fs: float | None = None, *, columns: Sequence[str] | None
                             units=dict(unit_of), method=method, grid=grid, results=results, bands=bands,
                             fits=fits, skipped=skipped, findings=tuple(findings + kalibr_findings),
                             rostopic=rostopic, kalibr_yaml=kalibr, deviation=deviation, deviations=devs,
-                            deviation_bands=dev_bands, spikes=spikes)
+                            deviation_bands=dev_bands, spikes=spikes, unit_doubts=tuple(unit_doubts))
 
 
 # ------------------------------------------------------------------------------------------- pieces

@@ -261,7 +261,10 @@ def analyze_fleet(args: argparse.Namespace) -> dict:
             print(f"  {line}")
     if written:
         spread = fleet.spread()
-        print(to_markdown(spread[["axis", "term", "unit", "n_units", "n_misfit", "median", "p05", "p95"]], digits=3))
+        print(to_markdown(spread[["axis", "term", "unit", "n_units", "n_misfit", "n_unit_doubt", "median", "p05",
+                                  "p95"]], digits=3))
+        for line in fleet.doubt_lines():
+            print(f"warning: {line}")
         print(f"wrote {', '.join(p.name for p in written)} into {out / FLEET_FOLDER}/")
     if fleet.failed:
         raise CliError(f"{len(fleet.failed)} of {len(fleet.units)} files failed: "

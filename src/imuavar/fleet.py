@@ -8,6 +8,11 @@ into ``--out/fleet/``: ``fleet_terms.csv``/``.md`` (every unit's noise terms), `
 axis and term: the number of units, the median, the 5th-95th percentile interval and the range; units whose fit
 of that axis is a misfit are counted, not pooled) and
 ``fleet_adev_<sensor>.png``/``.svg`` (every unit's ADEV curves overlaid), plus ``fleet_summary.json``.
+
+A unit whose input unit is in doubt (`imuavar.Characterization.unit_doubts`: raw counts, accelerometers that look
+like g) may be off by a constant factor on every axis: its rows in ``fleet_terms`` say ``UNITS?`` in the ``doubt``
+column, it is left out of every axis' spread and counted in ``n_unit_doubt``, ``fleet_spread.md`` names it with
+its doubts, and ``fleet_summary.json`` holds each unit's ``unit_doubts``, ``misfit_axes`` and ``warnings``.
 """
 
 from __future__ import annotations
@@ -46,6 +51,8 @@ class UnitResult:
         Axis -> unit.
     findings : tuple of str
         Its warnings and notes, as the console prints them.
+    unit_doubts : tuple of str
+        The findings that doubt its input's unit (`imuavar.Characterization.unit_doubts`).
     """
 
     source: str
@@ -55,6 +62,15 @@ class UnitResult:
     curves: Mapping[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
     units: Mapping[str, str] = field(default_factory=dict)
     findings: tuple[str, ...] = ()
+    unit_doubts: tuple[str, ...] = ()
+
+    @property
+    def misfit_axes(self) -> list[str]:
+        """The axes whose fit is a misfit (their rows' ``fit`` column says MISFIT)."""
+        if self.table is None or "fit" not in self.table:
+            return []
+        marked = self.table["fit"].fillna("").astype(str).str.contains("MISFIT")
+        return list(dict.fromkeys(self.table.loc[marked, "axis"]))
 
 
 @dataclass(frozen=True)
@@ -68,12 +84,14 @@ class Fleet:
         return tuple(u for u in self.units if u.error is not None)
 
     def table(self):
-        """Noise terms of every analysed unit (one row per unit, axis and term), unit name first."""
+        """Noise terms of every analysed unit (one row per unit, axis and term), unit name first; the last column,
+        ``doubt``, says ``UNITS?`` on the rows of a unit whose input unit is in doubt."""
         import pandas as pd
 
-        frames = [u.table.assign(unit_name=u.name) for u in self.units if u.error is None]
+        frames = [u.table.assign(unit_name=u.name, doubt="UNITS?" if u.unit_doubts else "")
+                  for u in self.units if u.error is None]
         if not frames:
-            return pd.DataFrame(columns=["unit_name", "axis", "term", "value", "low", "high", "unit"])
+            return pd.DataFrame(columns=["unit_name", "axis", "term", "value", "low", "high", "unit", "doubt"])
         table = pd.concat(frames, ignore_index=True)
         return table[["unit_name"] + [c for c in table.columns if c != "unit_name"]]
 
@@ -81,32 +99,52 @@ class Fleet:
         """Per axis and term: units with a value, their median, 5th-95th percentile interval and range.
 
         A unit whose fit of that axis is a misfit (its row's ``fit`` column says MISFIT) is not a result: it is
-        left out of the statistics and counted in ``n_misfit``.
+        left out of the statistics and counted in ``n_misfit``. A unit whose input unit is in doubt (``doubt``
+        says ``UNITS?``) may be off by a constant factor: it is left out too and counted in ``n_unit_doubt``
+        (a misfit with a unit doubt counts as a unit doubt).
         """
         import pandas as pd
 
         table = self.table()
-        columns = ["axis", "term", "unit", "n_units", "n_misfit", "median", "p05", "p95", "min", "max"]
+        columns = ["axis", "term", "unit", "n_units", "n_misfit", "n_unit_doubt", "median", "p05", "p95", "min",
+                   "max"]
         rows = []
         for (axis, term, unit), group in table.groupby(["axis", "term", "unit"], sort=False):
             values = group["value"].to_numpy(dtype=float)
             misfit = (group["fit"].fillna("").astype(str).str.contains("MISFIT").to_numpy()
                       if "fit" in group else np.zeros(values.size, dtype=bool))
-            n_misfit = int((misfit & np.isfinite(values)).sum())
-            values = values[np.isfinite(values) & ~misfit]
-            if values.size == 0 and n_misfit == 0:
+            doubt = group["doubt"].to_numpy() != ""
+            n_doubt = int((doubt & np.isfinite(values)).sum())
+            n_misfit = int((misfit & ~doubt & np.isfinite(values)).sum())
+            values = values[np.isfinite(values) & ~misfit & ~doubt]
+            if values.size == 0 and n_misfit == 0 and n_doubt == 0:
                 continue
             low, high = np.percentile(values, SPREAD_PERCENTILES) if values.size else (np.nan, np.nan)
             rows.append({"axis": axis, "term": term, "unit": unit, "n_units": int(values.size), "n_misfit": n_misfit,
-                         "median": float(np.median(values)) if values.size else np.nan, "p05": float(low),
-                         "p95": float(high), "min": float(values.min()) if values.size else np.nan,
+                         "n_unit_doubt": n_doubt, "median": float(np.median(values)) if values.size else np.nan,
+                         "p05": float(low), "p95": float(high), "min": float(values.min()) if values.size else np.nan,
                          "max": float(values.max()) if values.size else np.nan})
         return pd.DataFrame(rows, columns=columns)
 
     def summary(self) -> dict:
-        return {"units": [u.name for u in self.units if u.error is None],
+        """The fleet_summary.json document: units analysed, failed ones with their errors, each file, and per
+        analysed unit its ``unit_doubts``, ``misfit_axes`` and ``warnings`` (as the console prints them)."""
+        done = [u for u in self.units if u.error is None]
+        return {"units": [u.name for u in done],
                 "failed": {u.name: {"source": u.source, "error": u.error} for u in self.failed},
-                "sources": {u.name: u.source for u in self.units}}
+                "sources": {u.name: u.source for u in self.units},
+                "doubts": {u.name: {"unit_doubts": list(u.unit_doubts), "misfit_axes": u.misfit_axes,
+                                    "warnings": [f for f in u.findings if f.startswith("warning: ")]}
+                           for u in done}}
+
+    def doubt_lines(self) -> list[str]:
+        """What fleet_spread.md (and the console) say under the spread: each unit left out for a unit doubt,
+        with its doubts, and each unit's misfit axes."""
+        lines = [f"{u.name}: left out of the spread (n_unit_doubt): UNITS? {' '.join(d.split())}"
+                 for u in self.units if u.error is None for d in u.unit_doubts]
+        lines += [f"{u.name}: misfit on {', '.join(u.misfit_axes)}, left out of those axes' spread (n_misfit)"
+                  for u in self.units if u.error is None and u.misfit_axes and not u.unit_doubts]
+        return lines
 
     def write(self, out_dir: str | os.PathLike[str], force: bool = False) -> list[Path]:
         """Write the fleet table, spread, overlay plots and summary into ``out_dir`` as a whole."""
@@ -119,8 +157,11 @@ class Fleet:
         def write(stage) -> None:
             for name, table in (("fleet_terms", self.table()), ("fleet_spread", self.spread())):
                 for fmt in ("csv", "md"):
-                    with stage.file(f"{name}.{fmt}"):
+                    with stage.file(f"{name}.{fmt}") as path:
                         write_table(table, stage.root, name, formats=(fmt,))
+                        if name == "fleet_spread" and fmt == "md" and self.doubt_lines():
+                            with open(path, "a", encoding="utf-8") as fh:
+                                fh.write("\n" + "".join(f"- {line}\n" for line in self.doubt_lines()))
             for kind, curves in self._curves_by_sensor().items():
                 fig = plot_fleet_adev(curves, unit=next(iter(next(iter(curves.values())).values()))[2])
                 try:
@@ -245,7 +286,7 @@ def _unit(analyze_one: Callable[[str, Path], Any], source: str, name: str, out_d
         return UnitResult(source, name, error=_one_line(exc))
     curves = {axis: (np.asarray(res.tau), np.asarray(res.adev)) for axis, res in result.results.items()}
     return UnitResult(source, name, table=result.table("quoted"), curves=curves, units=dict(result.units),
-                      findings=tuple(f"{f.level}: {f}" for f in result.findings))
+                      findings=tuple(f"{f.level}: {f}" for f in result.findings), unit_doubts=result.unit_doubts)
 
 
 def _one_line(exc: BaseException) -> str:
