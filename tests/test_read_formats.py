@@ -115,6 +115,11 @@ def test_hdf5_units_attribute_is_a_stated_unit(samples, tmp_path, capsys):
     assert any("unit attributes converted" in w and "gz (rad/s" in w for w in df.attrs["warnings"])
     unknown = read(write("odd.h5", "deg/sec"))
     assert unknown.attrs["stated_units"]["gx"] == ["HDF5 dataset 'gyro' attribute 'units'", "deg/sec", False]
+    with h5py.File(tmp_path / "both.h5", "w") as f:  # a name and an attribute that disagree: neither is guessed
+        f["time"], f["ax [g]"] = t, acc[:, 0]
+        f["ax [g]"].attrs["units"] = "m/s^2"
+    with pytest.raises(ValueError, match=r"column 'ax \[g\]' states the unit 'g' and HDF5 dataset 'ax \[g\]' attr"):
+        read(tmp_path / "both.h5")
 
     def error(*args):
         assert main(["analyze", *args, "--out", str(tmp_path / "o"), "--force"]) == 1
