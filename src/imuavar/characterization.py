@@ -120,8 +120,6 @@ class Characterization:
     spikes : mapping of str to mapping
         Axes with spike samples: ``count``, ``index`` (the first 100 sample indices), ``excluded``
         (`imuavar.checks.check_column`).
-    unit_doubts : tuple of str
-        The findings that doubt the input's unit (raw counts, accelerometers that look like g), also in `findings`.
     deviations, deviation_bands : mapping of str to DeviationResult and ConfidenceIntervals
         For ``"ohdev"`` or ``"mdev"``: that deviation of each analysed axis and its 68 % band (empty for
         ``"oadev"``).
