@@ -99,7 +99,8 @@ def test_mpu_fitters_agree_where_both_resolve(mpu, axis):
     for name, entries in summary["axes"][axis]["quoted"].items():
         wls = entries[0]
         other = readoff[axis].terms.get(name)
-        if other is None or not math.isfinite(wls["value"]) or "not resolved" in wls["note"]:
+        # summary.json is strict JSON: an undefined value is null
+        if other is None or wls["value"] is None or not math.isfinite(wls["value"]) or "not resolved" in wls["note"]:
             continue
         if math.isfinite(other.value) and "not resolved" not in other.note:
             si_other = next(t for t in readoff[axis].terms_in("si") if t.name == name).value
