@@ -58,6 +58,18 @@ def test_bad_rows_named_and_no_store_left(tmp_path, capsys):
     assert not any(tmp_path.glob("*.zarr")) and not any(tmp_path.glob(".bad.zarr*"))
 
 
+def test_a_last_row_of_nan_is_refused_as_analyze_refuses_it(tmp_path, capsys):
+    """Bad input: a last row "nan,nan,nan" was taken for a blank line and dropped: convert wrote 1000 samples."""
+    log = _csv(tmp_path / "log.csv", n=1000, extra="nan,nan,nan\n\n")
+    for args in (["convert", str(log), str(tmp_path / "n.zarr")], ["analyze", str(log), "--out", str(tmp_path / "o")]):
+        assert main(args) == 1
+        err = capsys.readouterr().err
+        assert "1 row(s) with missing, NaN, infinite or unparsable values: line 1002: " in err
+        assert "line 1002: time missing or NaN" in err  # convert's first pass reads the time column alone
+        assert err.count("\n") == 1
+    assert not any(tmp_path.glob("*n.zarr*")) and not (tmp_path / "o").exists()
+
+
 def test_rows_of_text_at_the_end_are_refused_naming_the_flag(tmp_path, capsys):
     """Bad input: decimal commas after a first row of whole numbers, and a last line of text, were taken for
     blank lines at the end: "1 data rows on the second pass, 2000 on the first", or the line dropped."""

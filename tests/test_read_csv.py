@@ -147,6 +147,17 @@ def test_a_last_row_of_text_is_reported_not_dropped(tmp_path):
         read_csv(_write(tmp_path, "ax\n1\n2\nend\n\n"), fs=1.0)
 
 
+@pytest.mark.parametrize("last", ["nan", "NaN,NaN", "nan,1.5", "NA,"])
+def test_a_last_row_of_nan_is_reported_not_dropped(tmp_path, last):
+    """Bad input: a last row reading "nan" (or "NaN,NaN") was taken for a blank line after the data and dropped,
+    while the same row anywhere else was refused."""
+    path = _write(tmp_path, "ax,gz\n" + "0.1,0.2\n" * 40 + last + "\n\n")
+    with pytest.raises(ValueError, match=r": 1 row\(s\) with missing, NaN, .*: line 42: ax missing or NaN") as err:
+        read_csv(path, fs=1.0)
+    _no_keywords(str(err.value))
+    assert read_csv(_write(tmp_path, "ax,gz\n" + "0.1,0.2\n" * 40 + "\n\n"), fs=1.0).shape == (40, 2)
+
+
 @pytest.mark.parametrize("opener, suffix", [(gzip.open, ".csv.gz"), (bz2.open, ".csv.bz2"), (lzma.open, ".csv.xz"),
                                             (None, ".zip")])
 def test_compressed_csv(tmp_path, opener, suffix):

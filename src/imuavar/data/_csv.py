@@ -283,8 +283,9 @@ def _field_names(path: Path, layout: CsvLayout, columns: Sequence[str] | Mapping
 def _pandas_args(src: TextSource, layout: CsvLayout, names: list[str], use: list[int], decimal: str,
                  encoding: str) -> dict[str, Any]:
     # No names and no usecols: with either, pandas drops the extra fields of a row too long without a word.
+    # Only empty fields are NA: a written "nan" goes to `_coerce_chunk`, so a last row of NaN is not a blank line.
     return dict(sep=r"\s+" if layout.delimiter == " " else layout.delimiter, header=None,
-                skiprows=layout.first_data_line - 1,
+                skiprows=layout.first_data_line - 1, keep_default_na=False, na_values=[""],
                 skip_blank_lines=False, encoding=encoding, compression=src.compression, decimal=decimal,
                 engine="c", quotechar='"', skipinitialspace=True)
 
@@ -461,8 +462,8 @@ def _coerce_chunk(src: TextSource, kwargs: dict[str, Any], use: list[int], names
                   first_line: int, problems: Problems, dated: set[int] = frozenset(),
                   origin: list | None = None) -> pd.DataFrame:
     """Re-read one chunk as text to name its unparsable cells; returns it with those cells NaN."""
-    text = pd.read_csv(src.path, dtype=str, keep_default_na=False, na_filter=False, nrows=_chunk_rows(len(names)),
-                       **{**kwargs, "skiprows": kwargs["skiprows"] + offset, "decimal": "."})
+    text = pd.read_csv(src.path, dtype=str, na_filter=False, nrows=_chunk_rows(len(names)),
+                       **{**kwargs, "skiprows": kwargs["skiprows"] + offset, "decimal": ".", "na_values": None})
     out = pd.DataFrame(index=text.index)
     na_tokens = {"", "nan", "NaN", "NAN", "NA", "N/A", "null", "NULL", "None"}
     for i in use:
@@ -471,6 +472,9 @@ def _coerce_chunk(src: TextSource, kwargs: dict[str, Any], use: list[int], names
         num = _seconds_from_origin(col, origin) if i in dated else pd.to_numeric(numeric, errors="coerce")
         for r in np.flatnonzero(num.isna().to_numpy() & ~col.isin(na_tokens).to_numpy()):
             problems.text(first_line + offset + int(r), names[i], col.iloc[r])
+        written = np.flatnonzero(col.isin(na_tokens - {""}).to_numpy())
+        if written.size:  # a NaN written out ("nan"): reported as NaN, and never taken for a blank line
+            problems.last_text = max(problems.last_text, first_line + offset + int(written[-1]))
         out[i] = num.astype(np.float64)
     return out
 
