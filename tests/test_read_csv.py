@@ -141,6 +141,38 @@ def test_decimal_comma_without_the_flag_names_it(tmp_path):
     assert read_csv(_write(tmp_path, text, "whole.csv"), decimal=",").shape == (400, 2)
 
 
+def test_one_column_of_decimal_commas_names_the_flag(tmp_path):
+    """Bad input: one column with decimal commas ("0,0123" per line) was read as two comma-separated fields:
+    "pass --columns with the names of its 2 fields", not naming --decimal-comma; also with --delimiter ,."""
+    rows = "".join(f"{x:.4f}\n".replace(".", ",") for x in _log()[1][:, 1])
+    path = _write(tmp_path, "gz\n" + rows)
+    for kwargs, fix in ((dict(), "--decimal-comma"), (dict(delimiter=","), "--decimal-comma instead of --delimiter ,")):
+        with pytest.raises(ValueError) as err:
+            read_csv(path, fs=100.0, **kwargs)
+        assert str(err.value) == (f"{path}: line 2: {rows.splitlines()[0]!r} holds a number written with a decimal "
+                                  f"comma, one for each name on the line before it; pass {fix}")
+    bare = _write(tmp_path, rows, "bare.csv")  # no names line: two integer fields are as likely, both are named
+    with pytest.raises(ValueError, match=r": no column-name line before the first data row \(line 1, '-?0,\d{4}'\); "
+                                         r"pass --columns .* e\.g\. --columns gy,gz, or, if it holds one number "
+                                         r"written with a decimal comma, --decimal-comma --columns gz$") as err:
+        read_csv(bare, fs=100.0)
+    _no_keywords(str(err.value))
+    assert read_csv(path, fs=100.0, decimal=",").shape == (400, 1)
+    assert read_csv(bare, fs=100.0, decimal=",", columns=["gz"]).shape == (400, 1)
+    assert read_csv(bare, fs=100.0, columns=["gy", "gz"]).shape == (400, 2)  # as two fields, when so named
+
+
+def test_decimal_commas_with_an_explicit_comma_delimiter_name_the_flag(tmp_path):
+    """Bad input: `--delimiter ,` on a semicolon file with decimal commas gave "unparsable data row" only."""
+    t, v = _log()
+    text = _table(t, v, ";", ",")
+    with pytest.raises(ValueError) as err:
+        read_csv(_write(tmp_path, text), delimiter=",")
+    assert str(err.value) == (f"{tmp_path / 'log.csv'}: line 2: {text.splitlines()[1]!r} holds numbers written "
+                              "with a decimal comma; pass --decimal-comma instead of --delimiter , (the fields are "
+                              "separated by semicolon)")
+
+
 def test_a_last_row_of_text_is_reported_not_dropped(tmp_path):
     """Bad input: a last line of text ("end,of,log") was taken for a blank line after the data and dropped."""
     with pytest.raises(ValueError, match=r"1 row\(s\) with .*: line 4: ax='end'"):

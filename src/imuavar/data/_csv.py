@@ -16,7 +16,7 @@ import math
 import os
 import re
 from collections.abc import Iterator, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -52,6 +52,10 @@ class CsvLayout:
     n_fields: int
     delimiter: str  # " " means runs of whitespace
     numeric: dict[str, bool]  # per column name: whether the first data row holds a number there
+    #: Comma-separated rows without a names line that also read as numbers with decimal commas under another
+    #: delimiter (``0,0123``): (the first data row, its fields so read, whether a names line then fits them, the
+    #: flags that read them so).
+    comma_reading: tuple[str, int, bool, str] | None = None
 
 
 def read_csv(path: str | os.PathLike[str], *, fs: float | None = None,
@@ -213,28 +217,48 @@ def _scan(src: TextSource, delimiter: str | None, decimal: str) -> CsvLayout:
             continue
         if best is None or layout.n_fields > best.n_fields:
             best = layout
+    explicit = delimiter is not None
     if best is None:
-        _refuse_decimal_comma(src.path, lines, candidates, decimal)
+        comma = _decimal_comma_layout(src.path, lines, candidates if not explicit else DELIMITERS, decimal)
+        if comma is not None:
+            raise ValueError(_decimal_comma_error(src.path, lines, comma, explicit))
         raise first_error  # type: ignore[misc]
+    if best.delimiter == "," and best.names is None:
+        comma = _decimal_comma_layout(src.path, lines, DELIMITERS, decimal)
+        if comma is not None and comma.first_data_line == best.first_data_line:
+            row = next(s for n, s in lines if n == best.first_data_line)
+            best = replace(best, comma_reading=(row, comma.n_fields, comma.names is not None, _comma_flag(explicit)))
     return best
 
 
-def _refuse_decimal_comma(path: Path, lines: list[tuple[int, str]], candidates: list[str], decimal: str) -> None:
-    """Raise naming ``--decimal-comma`` if the rows no delimiter could read are numbers written with decimal
-    commas (``0,0123;0,0456``: German or French Excel) under one of the `candidates` delimiters."""
+def _decimal_comma_layout(path: Path, lines: list[tuple[int, str]], candidates: Sequence[str], decimal: str
+                          ) -> CsvLayout | None:
+    """The layout of rows read as numbers written with decimal commas (``0,0123;0,0456``: German or French
+    Excel) under the first of the `candidates` delimiters other than a comma that reads them; None if none does
+    or ``--decimal-comma`` was given."""
     if decimal != ".":
-        return
+        return None
     for d in candidates:
         if d == ",":
             continue
         try:
-            layout = _scan_with(path, lines, d, ",")
+            return _scan_with(path, lines, d, ",")
         except ValueError:
             continue
-        row = next(s for n, s in lines if n == layout.first_data_line)
-        raise ValueError(f"{path}: line {layout.first_data_line}: {row!r} holds numbers written with a decimal "
-                         f"comma; pass --decimal-comma (the fields are separated by "
-                         f"{_DELIMITER_NAMES.get(d, repr(d))})")
+    return None
+
+
+def _decimal_comma_error(path: Path, lines: list[tuple[int, str]], layout: CsvLayout, explicit: bool) -> str:
+    """The message naming ``--decimal-comma`` for rows that read as `layout` with it."""
+    row = next(s for n, s in lines if n == layout.first_data_line)
+    what, how = (("a number", "one number per row") if layout.n_fields == 1 else
+                 ("numbers", f"the fields are separated by {_DELIMITER_NAMES.get(layout.delimiter)}"))
+    return (f"{path}: line {layout.first_data_line}: {row!r} holds {what} written with a decimal comma; pass "
+            f"{_comma_flag(explicit)} ({how})")
+
+
+def _comma_flag(explicit: bool) -> str:
+    return "--decimal-comma instead of --delimiter ," if explicit else "--decimal-comma"
 
 
 def _scan_with(path: Path, lines: list[tuple[int, str]], delimiter: str, decimal: str) -> CsvLayout:
@@ -269,10 +293,23 @@ def _field_names(path: Path, layout: CsvLayout, columns: Sequence[str] | Mapping
     if layout.names is not None:
         return layout.names
     if columns is None or isinstance(columns, (str, Mapping)):
+        def example(n: int) -> str:
+            return ",".join(["time", "ax", "ay", "az", "gx", "gy", "gz"][-n:])
+        n_fields = layout.n_fields
+        fields = f"--columns with the names of its {n_fields} fields in order, e.g. --columns {example(n_fields)}"
+        if layout.comma_reading is not None:
+            row, n, named, flag = layout.comma_reading
+            if named:  # the line before the rows names their fields only when they are read with decimal commas
+                what = "a number" if n == 1 else f"{n} numbers"
+                raise ValueError(f"{path}: line {layout.first_data_line}: {row!r} holds {what} written with a "
+                                 f"decimal comma, one for each name on the line before it; pass {flag}")
+            raise ValueError(
+                f"{path}: no column-name line before the first data row (line {layout.first_data_line}, {row!r}); "
+                f"pass {fields}, "
+                f"or, if it holds {'one number' if n == 1 else f'{n} numbers'} written with a decimal comma, "
+                + flag.replace("comma", f"comma --columns {example(n)}", 1))
         raise ValueError(
-            f"{path}: no column-name line before the first data row (line {layout.first_data_line}); pass "
-            f"--columns with the names of its {layout.n_fields} fields in order, e.g. --columns "
-            f"{','.join(['time', 'ax', 'ay', 'az', 'gx', 'gy', 'gz'][-layout.n_fields:])}")
+            f"{path}: no column-name line before the first data row (line {layout.first_data_line}); pass {fields}")
     names = list(columns)
     if len(names) != layout.n_fields:
         raise ValueError(f"{path}: --columns gives {len(names)} names but the rows have {layout.n_fields} fields "
