@@ -59,6 +59,25 @@ def test_a_real_gap_is_one_line_then_segments_work(tmp_path, capsys):
     assert json.loads(out)["n_samples"] == 2993
 
 
+def test_gap_flags_with_ignore_time_are_refused_and_never_suggested(tmp_path, capsys):
+    """Bad input: --ignore-time silently ignored --on-gap and --max-gap (the stamps are not read, no gap is found);
+    an error that suggests --ignore-time to a command with --on-gap says to drop it."""
+    log = _log(tmp_path / "log.csv", np.arange(3000) / 100.0)
+    for gap in (["--on-gap", "segments"], ["--on-gap", "interpolate", "--max-gap", "5"]):
+        code, _, err = _run(capsys, ["analyze", str(log), "--ignore-time", "--fs", "100", *gap,
+                                     "--out", str(tmp_path / "o")])
+        flags = " ".join(gap)
+        assert code == 1 and err == (f"imuavar: error: {flags} has no effect with --ignore-time (the stamps are not "
+                                     f"read, so no gap is found): drop {flags}, or drop --ignore-time\n")
+    stated = tmp_path / "stated.csv"
+    stated.write_text("Fs,50\n" + log.read_text())  # a header rate the stamps (100 Hz) contradict
+    code, _, err = _run(capsys, ["analyze", str(stated), "--on-gap", "segments", "--out", str(tmp_path / "o")])
+    assert code == 1 and err.count("\n") == 1
+    assert "pass --fs, --time-unit, or --ignore-time (in place of --on-gap segments) to use 50 Hz" in err
+    code, _, err = _run(capsys, ["analyze", str(stated), "--out", str(tmp_path / "o")])
+    assert code == 1 and "or --ignore-time to use 50 Hz" in err
+
+
 def test_ignore_time_on_a_bag_is_not_a_contradiction(tmp_path, capsys):
     from test_read_bags import write_bag
 

@@ -98,7 +98,14 @@ def test_gaps_refused_with_the_flag(tmp_path, capsys):
     assert "--on-gap segments" in capsys.readouterr().err
     assert main(["convert", str(log), str(tmp_path / "g.zarr"), "--on-gap", "segments"]) == 1
     err = capsys.readouterr().err
-    assert "streams gap-free logs only" in err and "or pass --ignore-time --fs 200 (the samples" in err
+    assert "streams gap-free logs only" in err
+    assert "or pass --ignore-time --fs 200 in place of --on-gap segments (the samples" in err
+    # The suggestion added to the command as it was is refused: --on-gap has no effect without the stamps.
+    assert main(["convert", str(log), str(tmp_path / "g.zarr"), "--on-gap", "segments", "--ignore-time",
+                 "--fs", "200"]) == 1
+    assert capsys.readouterr().err == ("imuavar: error: --on-gap segments has no effect with --ignore-time (the stamps "
+                                       "are not read, so no gap is found): drop --on-gap segments, or drop "
+                                       "--ignore-time\n")
     assert main(["convert", str(log), str(tmp_path / "g.zarr"), "--ignore-time", "--fs", "200"]) == 0
 
 

@@ -119,6 +119,21 @@ class TimeOptions:
                              f"would ignore it): add --on-gap interpolate, or drop --max-gap")
         if self.ignore and (self.column is not None or self.unit is not None):
             raise ValueError("--ignore-time contradicts --time-column/--time-unit")
+        if self.ignore and self.on_gap != "error":
+            raise ValueError(f"{self.gap_flags()} has no effect with --ignore-time (the stamps are not read, so no "
+                             f"gap is found): drop {self.gap_flags()}, or drop --ignore-time")
+
+    def gap_flags(self) -> str:
+        """The ``--on-gap`` (and ``--max-gap``) flags as given; empty for the default."""
+        if self.on_gap == "error":
+            return ""
+        return f"--on-gap {self.on_gap}" + (f" --max-gap {self.max_gap}" if self.max_gap is not None else "")
+
+    def suggest_ignore_time(self, message: str) -> str:
+        """`message` with its suggestion of ``--ignore-time`` saying to drop ``--on-gap``, which it refuses."""
+        if not self.gap_flags():
+            return message
+        return message.replace("--ignore-time", f"--ignore-time (in place of {self.gap_flags()})", 1)
 
 
 @dataclass(frozen=True)

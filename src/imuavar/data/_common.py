@@ -181,14 +181,15 @@ def timing(source: str, stamps: np.ndarray | None, n: int, *, time_name: str | N
             tl = timeline.analyze(stamps, unit=unit, name=time_name, fs=fs, first_line=first_line,
                                   overwrite=own_stamps, unit_source=why)
         except ValueError as exc:
-            raise ValueError(f"{source}: time column {time_name!r}: {exc}") from None
+            raise ValueError(time.suggest_ignore_time(f"{source}: time column {time_name!r}: {exc}")) from None
         if stated_fs is not None and fs is None:
             rate, where = stated_fs
             off = rate / tl.fs_line - 1.0
             if abs(off) > 0.05:
-                raise ValueError(f"{source}: {where} says {rate:g} Hz but the time column {time_name!r} advances at "
-                                 f"{tl.fs_line:.6g} Hz ({tl.unit}, {tl.unit_source}); pass --fs, --time-unit, or "
-                                 f"--ignore-time to use {rate:g} Hz")
+                raise ValueError(time.suggest_ignore_time(
+                    f"{source}: {where} says {rate:g} Hz but the time column {time_name!r} advances at "
+                    f"{tl.fs_line:.6g} Hz ({tl.unit}, {tl.unit_source}); pass --fs, --time-unit, or --ignore-time to "
+                    f"use {rate:g} Hz"))
             if abs(off) > 0.005:
                 found.append(f"{where} says {rate:g} Hz, the time stamps advance at {tl.fs_line:.6g} Hz "
                              f"({100 * off:+.2g} %); the stamps' rate is used (--fs sets another)")

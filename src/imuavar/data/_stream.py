@@ -141,8 +141,8 @@ def _csv_pieces(path, *, fs, columns, scale, time: TimeOptions, delimiter, decim
             regularize({}, tl, time, str(src.path))  # raises the reader's GapError, naming the first gap
         raise ValueError(f"{src.path}: {len(tl.gaps)} gap(s) in the time stamps; imuavar convert streams gap-free "
                          f"logs only (--on-gap {time.on_gap} needs the log in memory): analyse it directly with "
-                         f"imuavar analyze {src.path} --on-gap {time.on_gap}, or pass --ignore-time --fs "
-                         f"{tl.fs_line:.6g} (the samples taken as evenly spaced)")
+                         f"imuavar analyze {src.path} {time.gap_flags()}, or pass --ignore-time --fs "
+                         f"{tl.fs_line:.6g} in place of {time.gap_flags()} (the samples taken as evenly spaced)")
     order = [(file_name, out, factor) for c in UNITS for file_name, out, factor in channels if out == c]
     meta = {"columns": tuple(out for _, out, _ in order), "fs": float(tl.fs),
             "units": {o: UNITS[o] for _, o, _ in order},
