@@ -83,7 +83,7 @@ class TimeOptions:
         ``--time-unit``: the stamps' unit (default: inferred, `infer_unit`).
     ignore : bool
         ``--ignore-time``: do not use the stamps; the samples are taken as evenly spaced at ``--fs`` or the
-        file's stated rate.
+        file's stated rate (refused with ``--on-gap segments`` or ``interpolate``, which no gap would reach).
     on_gap : {"error", "segments", "interpolate"}
         ``--on-gap``: a gap is an error (default); or the gap-free stretches are analysed as segments; or
         gaps of up to `max_gap` samples are filled by linear interpolation.
