@@ -76,6 +76,10 @@ def test_gap_flags_with_ignore_time_are_refused_and_never_suggested(tmp_path, ca
     assert "pass --fs, --time-unit, or --ignore-time (in place of --on-gap segments) to use 50 Hz" in err
     code, _, err = _run(capsys, ["analyze", str(stated), "--out", str(tmp_path / "o")])
     assert code == 1 and "or --ignore-time to use 50 Hz" in err
+    two = tmp_path / "two.csv"
+    two.write_text("time,timestamp,gz\n" + "".join(f"{i / 100},{i / 100},0.1\n" for i in range(100)))
+    code, _, err = _run(capsys, ["analyze", str(two), "--on-gap", "segments", "--out", str(tmp_path / "o")])
+    assert code == 1 and err.endswith("pass --time-column NAME (or --ignore-time (in place of --on-gap segments))\n")
 
 
 def test_ignore_time_on_a_bag_is_not_a_contradiction(tmp_path, capsys):

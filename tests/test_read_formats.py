@@ -168,3 +168,15 @@ def test_format_flags_that_do_not_apply(samples, tmp_path):
         read(tmp_path / "gap.npz")
     seg = read(tmp_path / "gap.npz", time=TimeOptions(on_gap="segments"))
     assert seg.attrs["segments"] == ((0, 500), (500, N - 2))
+
+
+def test_several_time_columns_suggest_ignore_time_without_on_gap(tmp_path):
+    """Bad input: "pass --time-column NAME (or --ignore-time)" to a command with --on-gap led into the refusal of
+    --on-gap with --ignore-time."""
+    path = tmp_path / "two.parquet"
+    t = np.arange(100) / 100
+    pd.DataFrame({"time": t, "timestamp": t, "gz": 0.1}).to_parquet(path)
+    with pytest.raises(ValueError, match=r"--time-column NAME \(or --ignore-time \(in place of --on-gap segments\)\)$"):
+        read(path, time=TimeOptions(on_gap="segments"))
+    with pytest.raises(ValueError, match=r"--time-column NAME \(or --ignore-time\)$"):
+        read(path)

@@ -141,8 +141,11 @@ def prepare(path: str | os.PathLike[str], columns, time: TimeOptions, delimiter:
     layout = _scan(src, delimiter, decimal)
     names = _field_names(src.path, layout, columns)
     numeric = dict(zip(names, layout.numeric.values(), strict=True)) if layout.names is None else layout.numeric
-    sel = _columns.select(names, columns if layout.names is not None else None, time.column,
-                          ignore_time=time.ignore, base=time.base, numeric=numeric, source=str(src.path))
+    try:
+        sel = _columns.select(names, columns if layout.names is not None else None, time.column,
+                              ignore_time=time.ignore, base=time.base, numeric=numeric, source=str(src.path))
+    except ValueError as exc:  # several time columns: its --ignore-time without --on-gap
+        raise ValueError(time.suggest_ignore_time(str(exc))) from None
     dated = {c for c in sel.time if len(sel.time) == 1 and not numeric.get(c, True)}
     if dated and time.unit is not None:
         raise ValueError(f"{src.path}: --time-unit does not apply: the time column {sel.time[0]!r} holds "

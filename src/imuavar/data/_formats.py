@@ -33,8 +33,11 @@ _GROUPS = {"a": ("acc", "accel", "accelerometer", "acceleration", "a", "linear_a
 def _table(source: str, names: list[str], column: Callable[[str], np.ndarray], *, fs, columns, scale,
            time: TimeOptions, stated_fs: tuple[float, str] | None, attrs: dict[str, Any],
            numeric: Mapping[str, bool] | None = None) -> pd.DataFrame:
-    sel = _columns.select(names, columns, time.column, ignore_time=time.ignore, base=time.base, numeric=numeric,
-                          source=source)
+    try:
+        sel = _columns.select(names, columns, time.column, ignore_time=time.ignore, base=time.base, numeric=numeric,
+                              source=source)
+    except ValueError as exc:  # several time columns: its --ignore-time without --on-gap
+        raise ValueError(time.suggest_ignore_time(str(exc))) from None
     factors = scale_factors(scale, tuple(out for _, out, _ in sel.channels))
     values = {}
     for name, out, unit_factor in sel.channels:
