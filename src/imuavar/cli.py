@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import difflib
-import json
 import os
 import sys
 from pathlib import Path
@@ -93,7 +92,7 @@ def load_input(source: str, *, fs: float | None, columns, scale, units: dict[str
     """
     from . import data
     from .data import _cli as reader_flags
-    from .units import RATE_UNITS, rate_factor, sensor_kind
+    from .data._common import unit_factors
 
     reader_flags.check_topic(source, getattr(args, "topic", None))
     if _is_zarr(source):
@@ -121,20 +120,12 @@ def load_input(source: str, *, fs: float | None, columns, scale, units: dict[str
                                         progress=not getattr(args, "json", False) if progress is None else progress)
     if fs is not None and source in data.registry() and abs(frame.attrs["fs"] - fs) > 1e-9 * fs:
         raise CliError(f"--fs {fs} contradicts the data set's registered rate {frame.attrs['fs']} Hz")
-    stated = frame.attrs.get("stated_units", {})
-    for col in frame.columns:
-        group = sensor_kind(data.UNITS[col])
-        given = units.get(group)
-        where, unit, known = stated.get(col, (None, None, False))
-        if given is not None and known:
-            raise CliError(f"{source}: --units {group}={given}: the file already states {col}'s unit ({unit}, "
-                           f"{where}), read and converted to {data.UNITS[col]}; drop --units")
-        if unit is not None and not known and given is None:
-            known_units = ", ".join(u for u, (kind, _) in RATE_UNITS.items() if kind == group)
-            raise CliError(f"{source}: {where} states the unit {unit!r}, which is not a {group} unit imuavar knows "
-                           f"({known_units}); pass --units {group}=... to say what it is, or --scale for raw counts")
-        if given is not None:
-            frame[col] = frame[col] * rate_factor(given, data.UNITS[col])
+    try:
+        factors = unit_factors(source, frame.attrs.get("stated_units", {}), frame.columns, units)
+    except ValueError as exc:
+        raise CliError(str(exc)) from None
+    for col, factor in factors.items():
+        frame[col] = frame[col] * factor
     return frame
 
 
@@ -202,6 +193,7 @@ def _fleet_one(source: str, out: Path, options: dict):
 
 
 def analyze(args: argparse.Namespace) -> dict:
+    from . import _json
     from .report import to_markdown
 
     if len(args.files) > 1 or args.workers is not None or args.scheduler is not None:
@@ -213,7 +205,7 @@ def analyze(args: argparse.Namespace) -> dict:
     if args.json:  # stdout is the JSON; the findings still reach the console
         for finding in result.findings:
             print(f"{finding.level}: {finding}", file=sys.stderr)
-        print(json.dumps(summary, indent=2, sort_keys=True, default=float))
+        print(_json.dumps(summary, indent=2, sort_keys=True))
         return summary
     print(f"{args.file}: {result.n_samples:,} samples at {result.fs:g} Hz ({result.n_samples / result.fs:,.0f} s), "
           f"method {args.method}")
@@ -221,12 +213,29 @@ def analyze(args: argparse.Namespace) -> dict:
         print(f"{finding.level}: {finding}")
     shown = ["axis", "term", "value", "low", "high", "unit", "tau_min", "tau_max"]
     table = result.table("quoted")
-    if (table["fit"] != "").any():  # rows of a fit the model does not describe are marked, never bare
+    printed = table.loc[table["value"].notna()]
+    if (printed["fit"] != "").any():  # rows of a misfit or of a term not resolved are marked, never bare
         shown.append("fit")
-    print(to_markdown(table.loc[table["value"].notna(), shown], digits=3))
-    print(f"(terms the data do not support, with their upper bounds and notes: {out / 'noise_terms.md'})")
+    print(to_markdown(printed[shown], digits=3))
+    for line in _table_legend(result, printed):
+        print(f"({line})")
+    print(f"(the terms not shown, with why and their upper bounds where fitted, and every term's notes: "
+          f"{out / 'noise_terms.md'})")
     print(f"wrote {', '.join(summary['outputs'])} into {out}/")
     return summary
+
+
+def _table_legend(result, printed) -> list[str]:
+    """What the console table's marks mean, once each: a term not resolved (`imuavar.fit.Term.resolved`) and
+    the slope read-off's intervals (``--method slopes``), whose every term says it in noise_terms.md."""
+    from .fit._results import READOFF_INTERVAL_NOTE, UNRESOLVED_MEANING
+
+    lines = []
+    if any(not result.fits[axis].terms[term].resolved for axis, term in zip(printed["axis"], printed["term"])):
+        lines.append(UNRESOLVED_MEANING)
+    if any(fit.method == "slopes" for fit in result.fits.values()):
+        lines.append(f"--method slopes, every term read: {READOFF_INTERVAL_NOTE}")
+    return lines
 
 
 def analyze_fleet(args: argparse.Namespace) -> dict:
@@ -261,7 +270,10 @@ def analyze_fleet(args: argparse.Namespace) -> dict:
             print(f"  {line}")
     if written:
         spread = fleet.spread()
-        print(to_markdown(spread[["axis", "term", "unit", "n_units", "n_misfit", "median", "p05", "p95"]], digits=3))
+        print(to_markdown(spread[["axis", "term", "unit", "n_units", "n_misfit", "n_unit_doubt", "median", "p05",
+                                  "p95"]], digits=3))
+        for line in fleet.doubt_lines():
+            print(f"warning: {line}")
         print(f"wrote {', '.join(p.name for p in written)} into {out / FLEET_FOLDER}/")
     if fleet.failed:
         raise CliError(f"{len(fleet.failed)} of {len(fleet.units)} files failed: "
@@ -272,11 +284,9 @@ def analyze_fleet(args: argparse.Namespace) -> dict:
 def convert(args: argparse.Namespace) -> dict:
     """A log into a chunked zarr store (`imuavar.data.convert_to_zarr`), for ``imuavar analyze OUT.zarr``."""
     from ._outdir import check_creatable
-    from .data import CHANNELS, UNITS, convert_to_zarr
+    from .data import convert_to_zarr
     from .data._cli import check_topic, delimiter_of, time_options
-    from .data._common import scale_factors
     from .data._read import detect_format
-    from .units import rate_factor, sensor_kind
 
     if _is_zarr(args.log):
         raise CliError(f"{args.log} is already a zarr store (analyse it: imuavar analyze {args.log})")
@@ -287,15 +297,8 @@ def convert(args: argparse.Namespace) -> dict:
     if args.topic is not None and detect_format(args.log) != "bag":
         raise CliError(f"{args.log}: --topic chooses a bag's IMU topic; a zarr store keeps no ROS topic: pass --topic "
                        f"to imuavar analyze {args.out} for imu.yaml's rostopic")
-    scale, units = _parse_scale(args.scale), _input_units(args.units)
-    if units:  # --units folded into the per-channel factors, so the reader applies them chunk by chunk
-        try:
-            factors = scale_factors(scale, CHANNELS)
-        except ValueError as exc:
-            raise CliError(str(exc)) from None
-        scale = {c: f * (rate_factor(units[sensor_kind(UNITS[c])], UNITS[c]) if sensor_kind(UNITS[c]) in units
-                         else 1.0) for c, f in factors.items()}
-    store, info = convert_to_zarr(args.log, args.out, fs=args.fs, columns=_parse_columns(args.columns), scale=scale,
+    store, info = convert_to_zarr(args.log, args.out, fs=args.fs, columns=_parse_columns(args.columns),
+                                  scale=_parse_scale(args.scale), units=_input_units(args.units),
                                   time=time_options(args), delimiter=delimiter_of(args),
                                   decimal="," if args.decimal_comma else ".", topic=args.topic,
                                   overwrite=args.force)

@@ -8,7 +8,6 @@ kernels, another BLAS) do not change a committed file.
 
 from __future__ import annotations
 
-import json
 import math
 import time
 from collections.abc import Callable
@@ -17,6 +16,8 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+
+from . import _json
 
 #: Significant digits of the floats in committed CSV tables and in ``figures/results.json``.
 SIGNIFICANT_DIGITS = 6
@@ -41,11 +42,11 @@ def to_markdown(table: pd.DataFrame, *, digits: int = 4, index: bool = False) ->
 
 
 def write_table(table: pd.DataFrame, directory: str | Path, name: str, *, digits: int = 4,
-                index: bool = False, formats: tuple[str, ...] = ("csv", "md")) -> tuple[Path, ...]:
+                index: bool = False, formats: tuple[str, ...] = ("csv", "md"), preamble: str = "") -> tuple[Path, ...]:
     """Write ``table`` as ``directory/name.csv`` (`SIGNIFICANT_DIGITS`) and ``directory/name.md`` (``digits``);
     return the paths.
 
-    ``formats`` chooses which of the two are written.
+    ``formats`` chooses which of the two are written; ``preamble`` is Markdown written before the Markdown table.
     """
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
@@ -55,7 +56,7 @@ def write_table(table: pd.DataFrame, directory: str | Path, name: str, *, digits
         if fmt == "csv":
             table.to_csv(path, index=index, float_format=f"%.{SIGNIFICANT_DIGITS}g", lineterminator="\n")
         elif fmt == "md":
-            path.write_text(to_markdown(table, digits=digits, index=index), encoding="utf-8")
+            path.write_text(preamble + to_markdown(table, digits=digits, index=index), encoding="utf-8")
         else:
             raise ValueError(f"formats must be 'csv' and/or 'md', got {fmt!r}")
         paths.append(path)
@@ -130,7 +131,9 @@ def write_results(results: dict, path: str | Path, *, rounded: bool = False) -> 
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    text = json.dumps(_jsonable(results, SIGNIFICANT_DIGITS if rounded else None), indent=2, sort_keys=True)
+    # strict JSON as every imuavar writer (`imuavar._json`); a non-finite result stays visible as "nan"/"inf"
+    # (the committed figures/results.json and its readers keep that convention; summary.json writes null)
+    text = _json.dumps(_jsonable(results, SIGNIFICANT_DIGITS if rounded else None), indent=2, sort_keys=True)
     path.write_text(text + "\n", encoding="utf-8")
     return path
 

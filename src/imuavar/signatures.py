@@ -231,7 +231,7 @@ def spectral_features(y: np.ndarray, fs: float, *, false_alarm: float = 1e-3, mi
     wide = [band for (a, b), band in zip(cores, grown, strict=True)
             if freqs[b - 1] - freqs[a] > _MAX_WIDTH * freqs[a]]
     bands = []
-    for (a, b), band in zip(cores, grown, strict=True):
+    for band in grown:
         # a wide feature's ragged edge, where the smoothed periodogram crosses 1.5x its background back and forth,
         # leaves narrow cores beside it: they are its skirt, on a background the wide feature hides too
         if any(band[0] < hi_w and lo_w < band[1] for lo_w, hi_w in wide):  # a wide band meets itself too

@@ -3,10 +3,11 @@
 Recognised without ``--columns``: ``ax .. gz`` (any case), common spellings (``AccX``, ``acc_x``, ``gyro_x``,
 ``GyrZ``, ``accel.x``), and ``rostopic echo -p`` exports (``field.linear_acceleration.x`` in m/s^2,
 ``field.angular_velocity.x`` in rad/s per REP 103, converted to deg/s). Time columns: ``time``, ``t``,
-``timestamp``, ``stamp``, ``sec``, ``%time``, ``field.header.stamp``, with or without a unit (``time_ms``,
-``t [us]``), and ``sec`` + ``nsec`` pairs. Columns known not to be rates (sequence numbers, frame ids,
-orientation, covariances, temperature) are left out with a note; any other column is an error naming
-``--columns``.
+``timestamp``, ``stamp``, ``sec``, ``elapsed``, ``seconds_elapsed``, ``%time``, ``field.header.stamp``, with or
+without a unit (``time_ms``, ``t [us]``, ``Timestamp[ns]``), and ``sec`` + ``nsec`` pairs; of a time column and an
+elapsed one (Sensor Logger's ``time`` and ``seconds_elapsed``) the first is used. Columns known not to be rates
+(sequence numbers, frame ids, orientation, covariances, temperature) are left out with a note; any other column is
+an error naming ``--columns``.
 """
 
 from __future__ import annotations
@@ -15,13 +16,15 @@ import math
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 
 from ._common import CHANNELS
 
 _RAD_TO_DEG = 180.0 / math.pi
 REP103 = {"a": "m/s^2 (REP 103)", "g": "rad/s (REP 103)"}  # what a ROS message's fields are in
 _UNIT = r"(?:[ _\-.]*[\[(]?(?:s|ms|us|µs|ns|sec|secs|msec|usec|nsec|seconds|millis|micros|nanos)[\])]?)?"
-_TIME = re.compile(rf"^(?:%time|t|ts|time|times|timestamp|timestamps|stamp|sec|secs|seconds|elapsed|epoch|"
+_ELAPSED = r"(?:seconds[ _]?elapsed|time[ _]?elapsed|elapsed[ _]?time|elapsed)"  # Sensor Logger: seconds_elapsed
+_TIME = re.compile(rf"^(?:%time|t|ts|time|times|timestamp|timestamps|stamp|sec|secs|seconds|{_ELAPSED}|epoch|"
                    rf"field\.header\.stamp|header\.stamp|(?:time|t|timestamp){_UNIT}){_UNIT}$")
 _SPLIT_SEC = re.compile(r"^(?P<stem>.*?)(?:secs?)$")
 _SPLIT_NSEC = ("nsec", "nsecs", "nanosec", "nanosecs")
@@ -96,12 +99,16 @@ def channel_of(name: str) -> tuple[str, float] | None:
 def _bracket_unit(name: str) -> str | None:
     """The unit in brackets in a column name (``Gyro X (rad/s)``, ``AccZ [g]``), spelled as `RATE_UNITS` does."""
     m = re.search(r"[\[(]\s*([^\])]+?)\s*[\])]", name)
-    if not m:
-        return None
-    return {"dps": "deg/s", "°/s": "deg/s", "m/s2": "m/s^2", "m/s²": "m/s^2", "m/s/s": "m/s^2"}.get(m[1], m[1])
+    return None if not m else spelled_unit(m[1])
 
 
-def _known(unit: str | None, kind: str) -> bool:
+def spelled_unit(text: str) -> str:
+    """A stated unit (lower case) spelled as `RATE_UNITS` does: ``dps`` -> ``deg/s``, ``m/s2`` -> ``m/s^2``."""
+    return {"dps": "deg/s", "°/s": "deg/s", "m/s2": "m/s^2", "m/s²": "m/s^2", "m/s/s": "m/s^2"}.get(text, text)
+
+
+def is_known_unit(unit: str | None, kind: str) -> bool:
+    """Whether ``unit`` (`spelled_unit`) is a `RATE_UNITS` unit of sensor ``kind`` (``"a"`` or ``"g"``)."""
     from ..units import RATE_UNITS
 
     return unit in RATE_UNITS and RATE_UNITS[unit][0] == ("accel" if kind == "a" else "gyro")
@@ -110,10 +117,14 @@ def _known(unit: str | None, kind: str) -> bool:
 def _unit_factor(name: str, kind: str) -> float:
     """Factor to deg/s or m/s^2 from a unit in brackets in the name (``Gyro X (rad/s)``, ``AccZ [g]``); else 1
     (an unknown unit is the caller's to report: `Selection.stated`)."""
+    return stated_factor(_bracket_unit(name), kind)
+
+
+def stated_factor(unit: str | None, kind: str) -> float:
+    """Factor from a stated unit (`spelled_unit`) to m/s^2 (``kind`` ``"a"``) or deg/s (``"g"``); 1 if unknown."""
     from ..units import RATE_UNITS
 
-    unit = _bracket_unit(name)
-    if not _known(unit, kind):
+    if not is_known_unit(unit, kind):
         return 1.0
     return RATE_UNITS[unit][1] / RATE_UNITS["m/s^2" if kind == "a" else "deg/s"][1]
 
@@ -125,7 +136,7 @@ def stated_unit(name: str, out: str) -> tuple[str, bool] | None:
     if re.fullmatch(r"field\.(linear_acceleration|angular_velocity)\.[xyz]", low):
         return REP103[out[0]], True
     unit = _bracket_unit(low)
-    return None if unit is None else (unit, _known(unit, out[0]))
+    return None if unit is None else (unit, is_known_unit(unit, out[0]))
 
 
 def is_time_name(name: str) -> bool:
@@ -149,8 +160,25 @@ def _time_columns(names: Sequence[str], base: str) -> tuple[str, ...]:
         preferred = header if base == "header" else record
         if len(preferred) == 1 and len(header) + len(record) == len(found):
             return (preferred[0],)
+        absolute = [n for n in found if not re.fullmatch(_ELAPSED + _UNIT, n.strip().lower())]
+        if len(absolute) == 1:  # Sensor Logger's time (ns since the epoch) and seconds_elapsed: the same clock
+            return (absolute[0],)
         raise ValueError(f"several time columns {found}; pass --time-column NAME (or --ignore-time)")
     return tuple(found)
+
+
+def _map_example(unknown: Sequence[str], source: str) -> str:
+    """A ``--columns`` mapping of the columns `unknown` (names in the file only) for the error that lists them:
+    by their axis letters where they end in x, y, z (``z,y,x`` of Sensor Logger: ``x=gx,y=gy,z=gz``), for the
+    sensor the file's name says (``Gyroscope.csv``) or, when it says none, for both."""
+    axis = {n: n.strip().lower()[-1] for n in unknown if n.strip().lower()[-1:] in _AXES}
+    picked = sorted(axis, key=lambda n: axis[n])[:3] if len(set(axis.values())) == len(axis) else []
+    stem = re.sub(r"[^a-z]", "", Path(source).name.lower()) if source else ""
+    kinds = ["g"] if "gyr" in stem else ["a"] if "acc" in stem else ["g", "a"]
+    if not picked:
+        return ",".join(f"{u}={c}" for u, c in zip(unknown[:3], ("gx", "gy", "gz")))
+    maps = [",".join(f"{n}={k}{axis[n]}" for n in picked) for k in kinds]
+    return maps[0] if len(maps) == 1 else f"{maps[0]} (a gyro's) or {maps[1]} (an accelerometer's)"
 
 
 def select(names: Sequence[str], columns: Sequence[str] | Mapping[str, str] | None = None,
@@ -196,7 +224,8 @@ def select(names: Sequence[str], columns: Sequence[str] | Mapping[str, str] | No
         time = (need(time_column),)
     else:
         time = _time_columns(names, base)
-    skip_time = set(time) | ({n for n in names if is_time_name(n)} if not time_column else set())
+    other_times = [n for n in names if is_time_name(n) and n not in time] if not time_column else []
+    skip_time = set(time) | set(other_times)
     chosen: list[tuple[str, str, float]] = []
     ignored, notes = [], []
     if isinstance(columns, str):
@@ -221,12 +250,12 @@ def select(names: Sequence[str], columns: Sequence[str] | Mapping[str, str] | No
             else:
                 unknown.append(name)
         if unknown:
-            example = ",".join(f"{u}={c}" for u, c in zip(unknown[:2], ("gx", "gy"))) or "AccX=ax"
+            choose = (f", or to choose the columns to use, e.g. --columns {','.join(n for n, _, _ in chosen[:3])}"
+                      if chosen else "")
             raise ValueError(
                 f"{prefix}column(s) {unknown} are not accelerometer or gyro names ({', '.join(CHANNELS)}, AccX, "
-                f"gyro_z, ...); pass --columns to map them, e.g. --columns {example}, or to choose the columns "
-                f"to use, e.g. --columns {','.join(c for _, c, _ in chosen[:2]) or 'ax,gz'} (columns present: "
-                f"{names})")
+                f"gyro_z, ...); pass --columns to map them, e.g. --columns {_map_example(unknown, source)}"
+                f"{choose} (columns present: {names})")
     if not chosen:
         raise ValueError(f"{prefix}no accelerometer or gyro column (columns present: {names}); pass --columns")
     outs = [c for _, c, _ in chosen]
@@ -243,6 +272,9 @@ def select(names: Sequence[str], columns: Sequence[str] | Mapping[str, str] | No
         notes.append(f"units from the column names converted to m/s^2 and deg/s: {', '.join(named)}")
     if ignored:
         notes.append(f"column(s) {ignored} are not rates and are not used")
+    if time and other_times:
+        notes.append(f"time column {' + '.join(time)!r} used; column(s) {other_times} are not used (--time-column "
+                     f"chooses another)")
     selection = Selection(tuple(chosen), time, tuple(ignored), tuple(notes))
     unknown_units = [f"{name} ({unit!r})" for name, unit, known in selection.stated.values() if not known]
     if unknown_units:
