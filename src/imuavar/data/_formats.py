@@ -35,19 +35,13 @@ _GROUPS = {"a": ("acc", "accel", "accelerometer", "acceleration", "a", "linear_a
 
 def _table(source: str, names: list[str], column: Callable[[str], np.ndarray], *, fs, columns, scale,
            time: TimeOptions, stated_fs: tuple[float, str] | None, attrs: dict[str, Any],
-<<<<<<< HEAD
-           numeric: Mapping[str, bool] | None = None) -> pd.DataFrame:
+           numeric: Mapping[str, bool] | None = None,
+           column_units: Mapping[str, tuple[str, str]] | None = None) -> pd.DataFrame:
     try:
         sel = _columns.select(names, columns, time.column, ignore_time=time.ignore, base=time.base, numeric=numeric,
                               source=source)
     except ValueError as exc:  # several time columns: its --ignore-time without --on-gap
         raise ValueError(time.suggest_ignore_time(str(exc))) from None
-=======
-           numeric: Mapping[str, bool] | None = None,
-           column_units: Mapping[str, tuple[str, str]] | None = None) -> pd.DataFrame:
-    sel = _columns.select(names, columns, time.column, ignore_time=time.ignore, base=time.base, numeric=numeric,
-                          source=source)
->>>>>>> main
     factors = scale_factors(scale, tuple(out for _, out, _ in sel.channels))
     channels, stated, notes = _attribute_units(source, sel, column_units or {})
     values = {}
