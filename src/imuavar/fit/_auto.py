@@ -27,8 +27,8 @@ from ..model import TERMS
 from ..signatures import FilterSignature, SpectralFeatures, filter_signature, spectral_features
 from . import _window as _tau_window
 from ._curve import _edf, alpha_from_model
-from ._results import FitWindow, NoiseFit, Term, birge_factor, dropped_note, interval_note, unresolved_label
-from ._wls import _RESOLVED_Z, GM_TAU_NOTE, _whitener
+from ._results import RESOLVED_Z, FitWindow, NoiseFit, Term, birge_factor, dropped_note, interval_note, unresolved_label
+from ._wls import GM_TAU_NOTE, _whitener
 
 FEATURE_SHARE = 0.01   # features whose AVAR reaches 1 % of the curve at some tau are taken out
 
@@ -111,7 +111,7 @@ def _final_fit(curve: _tau_window._Curve, first: int, last: int, gm: bool, unit:
         lo2, hi2 = prob.interval(active, c, gm_tau, k)
         note = "" if big.any() else "contributes < 20 % of the AVAR at every tau"
         z = float(c[k] / se[k]) if se[k] > 0 else math.inf
-        if z < _RESOLVED_Z:
+        if z < RESOLVED_Z:
             note = "; ".join(x for x in (note, unresolved_label(z)) if x)
         terms.append(Term(label, math.sqrt(c[k]), math.sqrt(lo2), math.sqrt(hi2), t_unit, rng, note, z=z))
         if name == "GM":
@@ -127,7 +127,7 @@ def _final_fit(curve: _tau_window._Curve, first: int, last: int, gm: bool, unit:
     if _tau_window.FILTER in active:
         k = active.index(_tau_window.FILTER)
         # a filter term within 2 standard errors of 0 is fitted but not reported: white noise alone gives one
-        filter_c = float(c[k]) if se[k] > 0 and c[k] / se[k] >= _RESOLVED_Z else 0.0
+        filter_c = float(c[k]) if se[k] > 0 and c[k] / se[k] >= RESOLVED_Z else 0.0
     dof = prob.tau.size - len(active) - (1 if "GM" in active else 0)
     fit = NoiseFit(method="wls", term_list=tuple(terms), unit=unit, axis=None, notes=tuple(notes),
                    tau=prob.tau, avar=prob.avar, model_avar=model, chi2=float(state.chi2), dof=int(dof),

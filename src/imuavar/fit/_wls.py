@@ -30,7 +30,6 @@ from ..model import term_basis as _basis
 from ._curve import _NAN_RANGE, AxisCurve, _alpha_from_slopes, _edf, alpha_from_model
 from ._results import RESOLVED_Z, NoiseFit, Term, dropped_note, unresolved_label
 
-_RESOLVED_Z = RESOLVED_Z  # a kept term this few standard errors from 0 is flagged "not resolved"
 #: The Gauss-Markov part of the weights is evaluated at correlation times rounded to this many per decade: the
 #: covariance only weights the fit, a correlation time within 7 % (half a step) changes it by less than that,
 #: and its lag sums are then computed once per grid value instead of at every profiled correlation time
@@ -347,7 +346,7 @@ def _fit_wls(problem: _WlsProblem, unit: str | None, names: list[str], gauss_mar
         rng = (float(tau[big].min()), float(tau[big].max())) if big.any() else _NAN_RANGE
         caveats = [] if big.any() else ["contributes < 20 % of the AVAR at every tau"]
         zk = c[k] / se[k] if se[k] > 0 else math.inf
-        if zk < _RESOLVED_Z:
+        if zk < RESOLVED_Z:
             caveats.append(unresolved_label(zk))
         lo2, hi2 = problem.interval(active, c, state.gm_tau, k)
         terms.append(Term(label, math.sqrt(c[k]), math.sqrt(lo2), math.sqrt(hi2), _units.term_unit(label, unit),
